@@ -4,6 +4,8 @@
 //! The optimiser and the studies see only [`evaluate`] (candidates in, outcomes out, in
 //! input order); they know no physics.
 
+#[cfg(feature = "gpu")]
+pub mod gpu;
 pub mod isa;
 
 use crate::contact::fastsim::Grid;

@@ -3,6 +3,8 @@
 pub mod args;
 pub mod batch_cmd;
 pub mod contact_cmd;
+#[cfg(feature = "gpu")]
+pub mod gpu_info_cmd;
 pub mod optimize_cmd;
 pub mod output;
 pub mod progress;
@@ -48,6 +50,9 @@ pub enum Command {
     Contact(contact_cmd::ContactArgs),
     /// Print the embedded default parameter file (TOML), a template for --config.
     Defaults,
+    /// List the GPU adapters (Vulkan, Metal, DX12) with their limits and f64 support.
+    #[cfg(feature = "gpu")]
+    GpuInfo,
 }
 
 /// Runs the CLI; returns the process exit status.
@@ -58,6 +63,8 @@ pub fn main() -> i32 {
         Command::Contact(a) => contact_cmd::run(a),
         Command::Batch(a) => batch_cmd::run(a),
         Command::Optimize(a) => optimize_cmd::run(a),
+        #[cfg(feature = "gpu")]
+        Command::GpuInfo => gpu_info_cmd::run(),
         Command::Defaults => {
             print!("{}", crate::params::DEFAULTS_TOML);
             Ok(())

@@ -1,0 +1,119 @@
+//! GPU backend benchmarks: candidate-steps/s of the f32 (and, where offered, f64) step
+//! kernel against batch size 64 … 65 536, beside the CPU SIMD f64 backend on the same
+//! candidates in the same run; and the upload, dispatch and readback overheads on their own.
+//!
+//! Runs unchanged on a real GPU (`BOGIEOPT_ADAPTER=NAME|INDEX` picks one). Without an
+//! adapter it prints why and measures nothing. `BOGIEOPT_BENCH_QUICK=1` (CI, lavapipe)
+//! keeps to batches of 64 and 256 and short measurements.
+
+use bogieopt::batch::gpu::{GpuContext, GpuRunner, Precision};
+use bogieopt::batch::{run_batch, Backend, Batch};
+use bogieopt::params::Params;
+use bogieopt::sim::Candidate;
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use std::sync::Arc;
+use std::time::Duration;
+
+fn quick() -> bool {
+    std::env::var("BOGIEOPT_BENCH_QUICK").is_ok()
+}
+
+/// The candidates of benches/kernels.rs: P1..P5, varied dampers, 5 m of track plus the
+/// filter tail (≈ 770–1000 steps each).
+fn candidates(n: usize) -> Vec<Candidate> {
+    let mut p = Params::defaults();
+    p.track.run_in = 0.0;
+    p.track.length = 5.0;
+    let p = Arc::new(p);
+    (0..n)
+        .map(|k| {
+            let mut c = Candidate::new(p.clone(), ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
+            c.dampers = [1e5 + 1e3 * (k % 97) as f64, 1e3 * (k % 13) as f64, 1e5];
+            c
+        })
+        .collect()
+}
+
+fn runner() -> Option<GpuRunner> {
+    match GpuContext::open(std::env::var("BOGIEOPT_ADAPTER").ok().as_deref()) {
+        Ok(ctx) => {
+            eprintln!("GPU bench on {} ({:?}, {:?})", ctx.info.name, ctx.info.backend, ctx.info.device_type);
+            Some(GpuRunner::new(ctx))
+        }
+        Err(e) => {
+            eprintln!("GPU bench skipped: {e}");
+            None
+        }
+    }
+}
+
+fn bench_gpu(c: &mut Criterion) {
+    let Some(mut r) = runner() else { return };
+    let mut g = c.benchmark_group("gpu_step");
+    g.sample_size(10);
+    if quick() {
+        g.measurement_time(Duration::from_secs(1)).warm_up_time(Duration::from_millis(200));
+    }
+    let sizes: &[usize] = if quick() { &[64, 256] } else { &[64, 256, 1024, 4096, 16384, 65536] };
+    let mut precisions = vec![Precision::F32];
+    if r.ctx.has_f64 {
+        precisions.push(Precision::F64);
+    }
+    for &n in sizes {
+        let cands = candidates(n);
+        let batch = Batch::from_candidates(&cands, Backend::Scalar).unwrap();
+        let steps: u64 = (0..batch.len).map(|i| batch.n_end[i]).sum();
+        g.throughput(Throughput::Elements(steps));
+        for &p in &precisions {
+            g.bench_with_input(BenchmarkId::new(format!("gpu-{}", p.name()), n), &batch, |bch, b| {
+                bch.iter(|| r.run(b, p, None).unwrap())
+            });
+        }
+        // The CPU figure beside it (its throughput no longer grows past a few chunks per
+        // thread, so the largest batches are skipped to keep the run short).
+        if n <= 4096 {
+            let simd = Batch::from_candidates(&cands, Backend::Simd).unwrap();
+            g.bench_with_input(BenchmarkId::new("cpu-simd-f64", n), &simd, |bch, b| {
+                bch.iter(|| run_batch(b, Backend::Simd, None, None))
+            });
+        }
+    }
+    g.finish();
+
+    // Overheads on their own, from the runner's own timers (iter_custom sums one phase).
+    let mut o = c.benchmark_group("gpu_overhead");
+    o.sample_size(10);
+    if quick() {
+        o.measurement_time(Duration::from_secs(1)).warm_up_time(Duration::from_millis(200));
+    }
+    let n = if quick() { 256 } else { 16384 };
+    let mut short = candidates(n);
+    for cand in &mut short {
+        let mut p = (*cand.params).clone();
+        p.track.length = 0.5;
+        cand.params = Arc::new(p);
+    }
+    let batch = Batch::from_candidates(&short, Backend::Scalar).unwrap();
+    type Phase = fn(&bogieopt::batch::gpu::runner::RunStats) -> Duration;
+    let phases: [(&str, Phase); 3] = [
+        ("upload", |s| s.upload),
+        ("dispatch-per-call", |s| s.dispatch / s.dispatches.max(1) as u32),
+        ("final-readback", |s| s.final_readback),
+    ];
+    for (name, phase) in phases {
+        o.bench_function(BenchmarkId::new(name, n), |bch| {
+            bch.iter_custom(|iters| {
+                let mut t = Duration::ZERO;
+                for _ in 0..iters {
+                    r.run(&batch, Precision::F32, None).unwrap();
+                    t += phase(&r.stats);
+                }
+                t
+            })
+        });
+    }
+    o.finish();
+}
+
+criterion_group!(benches, bench_gpu);
+criterion_main!(benches);

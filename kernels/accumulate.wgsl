@@ -1,0 +1,47 @@
+// Mirror of src/objectives/accumulate.rs: running sums of the objectives, each step's
+// outputs at its start state, Kahan-compensated (no FMA on the CPU; see the note in
+// src/batch/gpu/shaders.rs on contraction by GPU compilers).
+
+struct Accumulators {
+    wear_sq: real,
+    accel_sq: real,
+    wear_c: real,
+    accel_c: real,
+    max_abs_y: real,
+    flange_steps: real,
+    peak_flange: real,
+}
+
+struct Kahan {
+    s: real,
+    c: real,
+}
+
+fn kahan_add(s: real, c: real, x: real) -> Kahan {
+    let y = x - c;
+    let t = s + y;
+    return Kahan(t, (t - s) - y);
+}
+
+fn accumulators_add(acc: Accumulators, in_window: bool, out: Outputs, y: real) -> Accumulators {
+    var a = acc;
+    let z = real(0.0);
+    let half = real(0.5);
+    let w = half * (out.wear[0] * out.wear[0] + out.wear[1] * out.wear[1]);
+    let ax = out.accel[0];
+    let ay = out.accel[1];
+    let az = out.accel[2];
+    let a2 = ax * ax + ay * ay + az * az;
+    let kw = kahan_add(a.wear_sq, a.wear_c, select(z, w, in_window));
+    a.wear_sq = kw.s;
+    a.wear_c = kw.c;
+    let ka = kahan_add(a.accel_sq, a.accel_c, select(z, a2, in_window));
+    a.accel_sq = ka.s;
+    a.accel_c = ka.c;
+    a.max_abs_y = select(a.max_abs_y, lmax(a.max_abs_y, abs(y)), in_window);
+    let touching = (out.flange_overlap[0] > z) | (out.flange_overlap[1] > z);
+    a.flange_steps += select(z, real(1.0), in_window & touching);
+    let f = lmax(abs(out.flange_force[0]), abs(out.flange_force[1]));
+    a.peak_flange = select(a.peak_flange, lmax(a.peak_flange, f), in_window);
+    return a;
+}

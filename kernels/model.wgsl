@@ -1,0 +1,27 @@
+// Mirror of `ModelLanes` in src/dynamics/model.rs: the raw per-lane constants
+// (`ModelRaw`, generated into the prelude from `ModelScalars::FIELDS`, so the field list
+// cannot drift) plus the derived reciprocals, computed in `real` as the CPU computes them
+// in the lane type.
+
+struct ModelLanes {
+    raw: ModelRaw,
+    inv_mass: real,
+    inv_ixx: real,
+    inv_izz: real,
+    inv_speed: real,
+    inv_r0: real,
+    inv_n_ref: real,
+}
+
+fn from_raw(raw: ModelRaw) -> ModelLanes {
+    let one = real(1.0);
+    return ModelLanes(
+        raw,
+        one / raw.mass,
+        one / raw.ixx,
+        one / raw.izz,
+        one / raw.speed,
+        one / raw.r0,
+        one / raw.n_ref,
+    );
+}

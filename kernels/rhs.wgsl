@@ -1,0 +1,165 @@
+// Mirror of src/dynamics/rhs.rs (and `State` of src/dynamics/mod.rs): the right-hand side
+// of the 5-DOF wheelset, same names, same order of operations.
+
+// q = [x, y, z, ψ, φ], v = their rates.
+struct State {
+    q: array<real, 5>,
+    v: array<real, 5>,
+}
+
+struct TrackSample {
+    z: array<real, 2>,
+    dz: array<real, 2>,
+    y: real,
+    dy: real,
+}
+
+struct Outputs {
+    xi: array<real, 2>,
+    eta: array<real, 2>,
+    spin: array<real, 2>,
+    normal: array<real, 2>,
+    creep: array<CreepForces, 2>,
+    wear: array<real, 2>,
+    flange_overlap: array<real, 2>,
+    flange_force: array<real, 2>,
+    sum_y: real,
+    accel: array<real, 3>,
+}
+
+struct Derivative {
+    d: State,
+    out: Outputs,
+}
+
+// State::axpy: self + h · d.
+fn axpy(st: State, h: real, d: State) -> State {
+    var r = st;
+    var a = st;
+    var b = d;
+    for (var i = 0u; i < 5u; i++) {
+        r.q[i] = a.q[i] + h * b.q[i];
+        r.v[i] = a.v[i] + h * b.v[i];
+    }
+    return r;
+}
+
+// State::finite, returning 0 when every component is finite, else 1 + the index of the
+// first non-finite coordinate (x, y, z, ψ, φ; position or rate), as `failure_reason` names it.
+fn first_non_finite(st: State) -> u32 {
+    var s = st;
+    for (var i = 0u; i < 5u; i++) {
+        if !is_finite(s.q[i]) || !is_finite(s.v[i]) {
+            return i + 1u;
+        }
+    }
+    return 0u;
+}
+
+// `lid`: the invocation's index in its workgroup, for the strip-parallel mapping.
+fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
+    let r = m.raw;
+    var tr = tr_in;
+    let x = st.q[0];
+    let y = st.q[1];
+    let z = st.q[2];
+    let psi = st.q[3];
+    let phi = st.q[4];
+    let vx = st.v[0];
+    let vy = st.v[1];
+    let vz = st.v[2];
+    let vpsi = st.v[3];
+    let vphi = st.v[4];
+    let zero = real(0.0);
+    let v = r.speed;
+    let kappa = r.curvature;
+    let yaw_rate_track = kappa * v * r.cos_cant;
+
+    var out: Outputs;
+    var fx_sum = zero;
+    var fy_sum = zero;
+    var fz_sum = zero;
+    var mx_sum = zero;
+    var mz_sum = zero;
+    let rel_y = y - tr.y;
+    let rel_vy = vy - v * tr.dy;
+    // The wheel loop of the CPU, split around the creep forces so that a mapping can solve
+    // both wheels' FASTSIM problems together (`creep_forces`, kernels/creep_*.wgsl). No
+    // sum crosses the split: every quantity is computed by the same operations in the
+    // same order as in the single loop of src/dynamics/rhs.rs.
+    var probs: array<TangentialProblem, 2>;
+    for (var i = 0u; i < 2u; i++) {
+        let s = select(real(-1.0), real(1.0), i == 0u);
+        let sa0 = s * r.a0;
+        // Normal problem: penetration along the contact normal and its rate.
+        let cone = s * r.conicity;
+        let lift = z + sa0 * phi - tr.z[i] - cone * rel_y;
+        let lift_rate = vz + sa0 * vphi - v * tr.dz[i] - cone * rel_vy;
+        let delta = r.delta_stat - lift * r.cos_d0;
+        let delta_rate = -lift_rate * r.cos_d0;
+        let dpos = lmax(delta, zero);
+        let n_el = r.k_hertz * (dpos * sqrt(dpos));
+        let in_contact = delta > zero;
+        let normal = select(zero, lmax(n_el + r.c_normal * delta_rate, zero), in_contact);
+        // Hertz ellipse scaled from the reference load: a, b ∝ N^{1/3}.
+        let scale = cbrt(lmax(normal * m.inv_n_ref, real(1e-12)));
+        let a = r.a_ref * scale;
+        let b = r.b_ref * scale;
+        let xi = vx * m.inv_speed - kappa * y - sa0 * (vpsi * m.inv_speed + kappa * r.cos_cant)
+            - cone * rel_y * m.inv_r0;
+        let eta = ((vy - v * psi + r.r0 * vphi) * r.cos_d0 + s * r.sin_d0 * lift_rate) * m.inv_speed;
+        let spin = (vpsi + yaw_rate_track) * r.cos_d0 * m.inv_speed + phi * r.cos_d0 * m.inv_r0
+            - s * r.sin_d0 * m.inv_r0;
+        probs[i] = TangentialProblem(a, b, normal, xi, eta, spin, r.mu, a * r.l1_per_a, a * r.l2_per_a, a * r.l3_per_a);
+    }
+    var forces = creep_forces(probs[0], probs[1], lid);
+    for (var i = 0u; i < 2u; i++) {
+        let s = select(real(-1.0), real(1.0), i == 0u);
+        let sa0 = s * r.a0;
+        let p = probs[i];
+        let normal = p.normal;
+        let f = forces[i];
+        // Contact-frame forces into the track frame.
+        let fy_t = f.fy * r.cos_d0 - s * normal * r.sin_d0;
+        let fz_t = s * f.fy * r.sin_d0 + normal * r.cos_d0;
+        // Flange: a one-sided spring-damper on the wheel–rail relative lateral position.
+        let overlap = s * rel_y - r.flange_gap;
+        let overlap_rate = s * rel_vy;
+        let push = lmax(r.flange_k * overlap + r.flange_c * overlap_rate, zero);
+        let flange = select(zero, -s * push, overlap > zero);
+        let fy_wheel = fy_t + flange;
+        fx_sum += f.fx;
+        fy_sum += fy_wheel;
+        fz_sum += fz_t;
+        mx_sum += sa0 * fz_t + r.r0 * fy_wheel;
+        mz_sum += -sa0 * f.fx + r.cos_d0 * f.mz;
+        out.xi[i] = p.xi;
+        out.eta[i] = p.eta;
+        out.spin[i] = p.spin;
+        out.normal[i] = normal;
+        out.wear[i] = wear_number(f, p.xi, p.eta, p.spin);
+        out.creep[i] = f;
+        out.flange_overlap[i] = overlap;
+        out.flange_force[i] = flange;
+    }
+    // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.
+    out.sum_y = -fy_sum;
+    fx_sum -= r.kx2 * x + r.cx2 * vx;
+    fy_sum -= r.ky2 * y + r.cy2 * vy;
+    fz_sum -= r.kz2 * z + r.cz2 * vz;
+    mx_sum -= r.arm2 * (r.kz2 * phi + r.cz2 * vphi);
+    mz_sum -= r.arm2 * (r.kx2 * psi + r.cx2 * vpsi);
+
+    let one = real(1.0);
+    let ky = one - kappa * y;
+    let ax = (fx_sum * m.inv_mass + real(2.0) * kappa * v * vy) / ky;
+    let ay = fy_sum * m.inv_mass + r.gravity * r.sin_cant - kappa * v * v * r.cos_cant;
+    let az = (fz_sum - r.load) * m.inv_mass - r.gravity * r.cos_cant - kappa * v * v * r.sin_cant;
+    let aphi = (mx_sum + r.iyy_omega * (vpsi + yaw_rate_track)) * m.inv_ixx;
+    let apsi = (mz_sum - r.iyy_omega * vphi) * m.inv_izz;
+    out.accel = array<real, 3>(ax, ay, az);
+    var d: State;
+    d.q = st.v;
+    d.v = array<real, 5>(ax, ay, az, apsi, aphi);
+    return Derivative(d, out);
+}

@@ -1,0 +1,175 @@
+//! Device buffer layout: row indices shared with the shaders (emitted into the WGSL
+//! prelude by [`wgsl_constants`], so host and device cannot drift), the uniform block
+//! ([`StepParams`], `#[repr(C)]` Pod, checked against the WGSL declaration in a test), and
+//! the adapter that flattens a CPU [`Batch`] into the device's arrays.
+//!
+//! Every per-lane buffer is rows of `padded` lanes: element (row k, lane i) at
+//! `k * padded + i`, so neighbouring invocations read neighbouring words (coalesced).
+//! `padded` is a multiple of the mapping's candidates per workgroup; padding lanes copy the last real lane
+//! and are dropped from the results.
+//!
+//! Device memory per candidate, `w` bytes per real (4 for f32, 8 for f64):
+//! model 36 w + state 19 w + lanes 16 B + status 8 B + record (K / record_every) w, plus the
+//! shared track tables (3 per realisation, 2 w per node). At f32, K = 2048 steps and
+//! record_every = 4 that is 2.3 KiB per candidate: 65 536 candidates on one shared
+//! realisation take about 150 MiB.
+
+use crate::batch::Batch;
+use crate::dynamics::model::MODEL_FIELDS;
+use crate::dynamics::ModelScalars;
+
+/// Rows of the `state` buffer (reals): q (5), v (5), then the accumulators and the resume data.
+pub const S_Q: usize = 0;
+pub const S_V: usize = 5;
+pub const S_WEAR_SQ: usize = 10;
+pub const S_ACCEL_SQ: usize = 11;
+pub const S_MAX_ABS_Y: usize = 12;
+pub const S_FLANGE_STEPS: usize = 13;
+pub const S_PEAK_FLANGE: usize = 14;
+pub const S_FAIL_VALUE: usize = 15;
+pub const S_WEAR_C: usize = 16;
+pub const S_ACCEL_C: usize = 17;
+pub const S_SY_BLOCK: usize = 18;
+pub const STATE_ROWS: usize = 19;
+/// Rows read back at the end: the objective sums and the fail value, one contiguous range.
+pub const RESULT_ROWS: std::ops::Range<usize> = S_WEAR_SQ..S_FAIL_VALUE + 1;
+
+/// Rows of the `status` buffer (u32).
+pub const T_FAIL_CODE: usize = 0;
+pub const T_FAIL_STEP: usize = 1;
+pub const STATUS_ROWS: usize = 2;
+
+/// Rows of the `lanes` buffer (u32).
+pub const L_N0: usize = 0;
+pub const L_N1: usize = 1;
+pub const L_N_END: usize = 2;
+pub const L_TRACK: usize = 3;
+pub const LANE_ROWS: usize = 4;
+
+/// Positions in the `consts` buffer (reals): dt, dt/6, then (s0, h) per table.
+pub const C_DT: usize = 0;
+pub const C_SIXTH: usize = 1;
+pub const C_TABLES: usize = 2;
+
+/// Fail codes written by the kernel.
+pub const FAIL_NONE: u32 = 0;
+pub const FAIL_DERAILED_LEFT: u32 = 6;
+pub const FAIL_DERAILED_RIGHT: u32 = 7;
+
+/// The uniform block of one dispatch (WGSL `struct StepParams` in kernels/step.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct StepParams {
+    /// Lanes per row.
+    pub padded: u32,
+    /// First step of this dispatch (a multiple of `record_every`).
+    pub n_start: u32,
+    /// Steps in this dispatch (a multiple of `record_every`).
+    pub n_count: u32,
+    /// Steps per ΣY record block.
+    pub record_every: u32,
+}
+
+/// `const S_WEAR_SQ: u32 = 10u;` lines for the WGSL prelude.
+pub fn wgsl_constants() -> String {
+    let rows: [(&str, usize); 22] = [
+        ("S_Q", S_Q),
+        ("S_V", S_V),
+        ("S_WEAR_SQ", S_WEAR_SQ),
+        ("S_ACCEL_SQ", S_ACCEL_SQ),
+        ("S_MAX_ABS_Y", S_MAX_ABS_Y),
+        ("S_FLANGE_STEPS", S_FLANGE_STEPS),
+        ("S_PEAK_FLANGE", S_PEAK_FLANGE),
+        ("S_FAIL_VALUE", S_FAIL_VALUE),
+        ("S_WEAR_C", S_WEAR_C),
+        ("S_ACCEL_C", S_ACCEL_C),
+        ("S_SY_BLOCK", S_SY_BLOCK),
+        ("STATE_ROWS", STATE_ROWS),
+        ("T_FAIL_CODE", T_FAIL_CODE),
+        ("T_FAIL_STEP", T_FAIL_STEP),
+        ("L_N0", L_N0),
+        ("L_N1", L_N1),
+        ("L_N_END", L_N_END),
+        ("L_TRACK", L_TRACK),
+        ("C_DT", C_DT),
+        ("C_SIXTH", C_SIXTH),
+        ("C_TABLES", C_TABLES),
+        ("MODEL_FIELDS", MODEL_FIELDS),
+    ];
+    rows.iter().map(|(n, v)| format!("const {n}: u32 = {v}u;\n")).collect()
+}
+
+/// The device arrays of one batch, in f64 (converted to f32 on upload for the f32 kernel).
+#[derive(Clone, Debug)]
+pub struct HostBuffers {
+    /// Lanes per row (a multiple of the candidates per workgroup).
+    pub padded: usize,
+    /// Real lanes (the rest is padding).
+    pub len: usize,
+    pub model: Vec<f64>,
+    pub consts: Vec<f64>,
+    pub nodes: Vec<f64>,
+    pub lanes: Vec<u32>,
+    pub tables: Vec<u32>,
+    /// Initial `state` (q, v from the batch; zero accumulators).
+    pub state: Vec<f64>,
+    /// Largest `n_end` over the lanes: the number of steps to run.
+    pub n_max: u64,
+}
+
+impl HostBuffers {
+    /// Flattens `batch` (any lane width; its padding lanes are ignored) for the device.
+    /// Step counts must fit u32 (WGSL has no 64-bit integers): 2^32 steps is 25 days at 0.5 ms.
+    pub fn from_batch(batch: &Batch, lanes_per_group: usize) -> HostBuffers {
+        let len = batch.len;
+        let padded = len.div_ceil(lanes_per_group) * lanes_per_group;
+        let src = |i: usize| i.min(len - 1);
+        let mut model = vec![0.0; MODEL_FIELDS * padded];
+        let mut state = vec![0.0; STATE_ROWS * padded];
+        let mut lanes = vec![0u32; LANE_ROWS * padded];
+        let step32 = |n: u64| u32::try_from(n).expect("step count beyond u32 on the GPU");
+        for i in 0..padded {
+            let l = src(i);
+            for k in 0..MODEL_FIELDS {
+                model[k * padded + i] = batch.model[k * batch.padded + l];
+            }
+            for c in 0..10 {
+                state[c * padded + i] = batch.initial[c * batch.padded + l];
+            }
+            lanes[L_N0 * padded + i] = step32(batch.n0[l]);
+            lanes[L_N1 * padded + i] = step32(batch.n1[l]);
+            lanes[L_N_END * padded + i] = step32(batch.n_end[l]);
+            lanes[L_TRACK * padded + i] = batch.track[l] as u32;
+        }
+        let mut consts = vec![batch.dt, batch.dt / 6.0];
+        let mut nodes = Vec::new();
+        let mut tables = Vec::new();
+        for tr in &batch.tracks {
+            for t in [&tr.z[0], &tr.z[1], &tr.y] {
+                tables.push((nodes.len() / 2) as u32);
+                tables.push(t.len() as u32);
+                consts.push(t.s0);
+                consts.push(t.h);
+                for (v, d) in t.value.iter().zip(&t.slope) {
+                    nodes.push(*v);
+                    nodes.push(*d);
+                }
+            }
+        }
+        let n_max = (0..len).map(|i| batch.n_end[i]).max().unwrap_or(0);
+        HostBuffers { padded, len, model, consts, nodes, lanes, tables, state, n_max }
+    }
+
+    /// Bytes of device memory for these arrays at `real_bytes` per real, with a record
+    /// buffer of `record_blocks` blocks per lane.
+    pub fn device_bytes(&self, real_bytes: usize, record_blocks: usize) -> usize {
+        real_bytes * (self.model.len() + self.consts.len() + self.nodes.len() + self.state.len())
+            + 4 * (self.lanes.len() + self.tables.len() + STATUS_ROWS * self.padded)
+            + real_bytes * record_blocks * self.padded
+    }
+}
+
+/// Field index of the speed in the model rows.
+pub fn speed_field() -> usize {
+    ModelScalars::FIELDS.iter().position(|f| *f == "speed").expect("speed field")
+}

@@ -1,0 +1,38 @@
+//! The wgpu compute backend (cargo feature `gpu`, on by default).
+//!
+//! - [`context`]: adapters, `--adapter` selection, `gpu-info`, the device.
+//! - [`layout`]: buffer rows shared with the shaders, the uniform block, the batch adapter.
+//! - [`shaders`]: `kernels/*.wgsl` joined behind a generated prelude (f32 or f64).
+//! - [`runner`]: upload, K-step dispatches, readback, host-side finish.
+//!
+//! The CPU kernels are the reference; the shaders mirror them file by file.
+
+pub mod context;
+pub mod layout;
+pub mod runner;
+pub mod shaders;
+
+pub use context::{GpuContext, GpuError, Mapping, Precision};
+pub use runner::GpuRunner;
+
+use crate::sim::{Candidate, Outcome, SimError};
+
+/// Whether tests must fail (not skip) without an adapter: `BOGIEOPT_REQUIRE_GPU=1` (CI).
+pub fn gpu_required() -> bool {
+    std::env::var("BOGIEOPT_REQUIRE_GPU").map(|v| v == "1").unwrap_or(false)
+}
+
+/// Errors of a GPU evaluation.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuEvalError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+}
+
+/// Evaluates `cands` on the runner's device; outcomes in input order.
+pub fn evaluate(runner: &mut GpuRunner, cands: &[Candidate], precision: Precision) -> Result<Vec<Outcome>, GpuEvalError> {
+    let batch = crate::batch::Batch::from_candidates(cands, crate::batch::Backend::Scalar)?;
+    Ok(runner.run(&batch, precision, None)?)
+}

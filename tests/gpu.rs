@@ -1,0 +1,147 @@
+//! The GPU backend against the CPU references (issue 8), on whatever adapter wgpu finds
+//! (lavapipe in CI). Without an adapter these tests skip with a message, unless
+//! `BOGIEOPT_REQUIRE_GPU=1` (set by `.ci/run`), which makes a missing adapter a failure.
+#![cfg(feature = "gpu")]
+
+use bogieopt::batch::gpu::{self, GpuContext, GpuRunner, Precision};
+use bogieopt::batch::{evaluate, Backend};
+use bogieopt::params::{Geometry, Params};
+use bogieopt::sim::{Candidate, Outcome};
+use std::sync::Arc;
+
+fn runner() -> Option<GpuRunner> {
+    let spec = std::env::var("BOGIEOPT_ADAPTER").ok();
+    match GpuContext::open(spec.as_deref()) {
+        Ok(ctx) => {
+            eprintln!("GPU tests on {} ({:?}), f64: {}", ctx.info.name, ctx.info.device_type, ctx.has_f64);
+            Some(GpuRunner::new(ctx))
+        }
+        Err(e) if gpu::gpu_required() => panic!("BOGIEOPT_REQUIRE_GPU=1 but no usable adapter: {e}"),
+        Err(e) => {
+            eprintln!("skipping GPU test (set BOGIEOPT_REQUIRE_GPU=1 to make this a failure): {e}");
+            None
+        }
+    }
+}
+
+/// 12 candidates (the GPU pads to 64 lanes, the CPU SIMD layouts to 16): the five
+/// scenarios at several speeds, dampers and seeds, in both contact geometries, and one
+/// flange-less P5 lane that leaves the rails in its curve and must fail alone.
+fn mixed_batch() -> Vec<Candidate> {
+    let mut p = Params::defaults();
+    p.track.run_in = 20.0;
+    p.track.length = 40.0;
+    let paper = Arc::new(p.clone());
+    p.contact.geometry = Geometry::Conicity;
+    let cone = Arc::new(p);
+    let mut no_flange = (*paper).clone();
+    no_flange.flange.stiffness = 0.0;
+    no_flange.flange.damping = 0.0;
+    no_flange.track.run_in = 100.0;
+    let scen = ["P1", "P2", "P3", "P4", "P5"];
+    let mut v = Vec::new();
+    for k in 0..11usize {
+        let params = if k % 3 == 2 { cone.clone() } else { paper.clone() };
+        let mut c = Candidate::new(params, scen[k % 5]).unwrap();
+        c.speed = c.scenario.speed * (0.6 + 0.07 * k as f64);
+        c.dampers = [5e4 * (1.0 + (k % 10) as f64), 1e3 * (k as f64 * 37.0 % 11.0), 5e5 - 4e4 * (k % 10) as f64];
+        c.seed = 1 + (k as u64 % 3);
+        v.push(c);
+    }
+    v.insert(4, Candidate::new(Arc::new(no_flange), "P5").unwrap());
+    v
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(1e-300)
+}
+
+fn bits(o: &Outcome) -> [u64; 7] {
+    [
+        o.wear.to_bits(),
+        o.comfort.to_bits(),
+        o.safety.to_bits(),
+        o.max_lateral_displacement.to_bits(),
+        o.flange_contact_fraction.to_bits(),
+        o.peak_flange_force.to_bits(),
+        o.steps,
+    ]
+}
+
+/// Γw, Γc, Γs within `tol` relative (Γs also passes within `abs_safety` N: a tangent lane's
+/// Γs can be tiny beside its 47.8 kN limit).
+fn assert_close(what: &str, refs: &[Outcome], got: &[Outcome], tol: f64, abs_safety: f64) {
+    assert_eq!(refs.len(), got.len());
+    let mut worst = 0.0f64;
+    for (i, (a, b)) in refs.iter().zip(got).enumerate() {
+        assert_eq!(a.status.is_ok(), b.status.is_ok(), "{what} lane {i}: {} vs {}", a.status.label(), b.status.label());
+        if !a.status.is_ok() {
+            continue;
+        }
+        assert_eq!(a.steps, b.steps, "{what} lane {i}");
+        for (name, x, y) in [("wear", a.wear, b.wear), ("comfort", a.comfort, b.comfort)] {
+            assert!(rel(x, y) < tol, "{what} lane {i} {name}: {x} vs {y} (rel {:.2e})", rel(x, y));
+        }
+        let (x, y) = (a.safety, b.safety);
+        assert!(rel(x, y) < tol || (x - y).abs() < abs_safety, "{what} lane {i} safety: {x} vs {y}");
+        worst = worst.max(rel(a.wear, b.wear)).max(rel(a.comfort, b.comfort)).max(rel(x, y));
+    }
+    eprintln!("{what}: largest relative difference of Γw, Γc, Γs {worst:.2e} (allowed {tol:.0e})");
+}
+
+#[test]
+fn gpu_f32_matches_the_f64_reference_within_1e3_and_fails_only_the_derailing_lane() {
+    let Some(mut r) = runner() else { return };
+    let cands = mixed_batch();
+    let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+    let twin = evaluate(&cands, Backend::SimdF32, Some(2), None).unwrap();
+    let got = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    let failed: Vec<usize> = got.iter().enumerate().filter(|(_, o)| !o.status.is_ok()).map(|(i, _)| i).collect();
+    assert_eq!(failed, vec![4], "{:?}", got.iter().map(|o| o.status.label()).collect::<Vec<_>>());
+    assert!(got[4].status.label().contains("derailed"), "{}", got[4].status.label());
+    assert!(got[4].wear.is_nan() && got[4].safety.is_nan());
+    assert_close("gpu f32 vs scalar f64", &reference, &got, 1e-3, 1.0);
+    assert_close("gpu f32 vs cpu f32 twin", &twin, &got, 1e-3, 1.0);
+    eprintln!("stats: {:?}", r.stats);
+}
+
+#[test]
+fn gpu_f64_matches_the_scalar_reference_within_1e9() {
+    let Some(mut r) = runner() else { return };
+    if !r.ctx.has_f64 {
+        eprintln!("skipping: {} has no SHADER_F64", r.ctx.info.name);
+        let err = gpu::evaluate(&mut r, &mixed_batch()[..1], Precision::F64).unwrap_err();
+        assert!(err.to_string().contains("SHADER_F64"), "{err}");
+        return;
+    }
+    let cands = mixed_batch();
+    let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+    let got = gpu::evaluate(&mut r, &cands, Precision::F64).unwrap();
+    for (a, b) in reference.iter().zip(&got) {
+        assert_eq!(a.status, b.status);
+    }
+    assert_close("gpu f64 vs scalar f64", &reference, &got, 1e-9, 0.0);
+}
+
+#[test]
+fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
+    let Some(mut r) = runner() else { return };
+    let cands = mixed_batch();
+    let all = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    for i in [0usize, 5, 11] {
+        let alone = gpu::evaluate(&mut r, &cands[i..i + 1], Precision::F32).unwrap();
+        assert_eq!(bits(&alone[0]), bits(&all[i]), "candidate {i} alone");
+    }
+    let mut rev = cands.clone();
+    rev.reverse();
+    let back = gpu::evaluate(&mut r, &rev, Precision::F32).unwrap();
+    for (i, o) in back.iter().enumerate() {
+        assert_eq!(bits(o), bits(&all[cands.len() - 1 - i]), "reversed position {i}");
+    }
+    // Resuming after every record block (K = record_every steps) changes nothing.
+    r.fixed_blocks = Some(1);
+    let short = gpu::evaluate(&mut r, &cands[..3], Precision::F32).unwrap();
+    for i in 0..3 {
+        assert_eq!(bits(&short[i]), bits(&all[i]), "K = 1 block, candidate {i}");
+    }
+}
