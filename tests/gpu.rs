@@ -145,3 +145,41 @@ fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
         assert_eq!(bits(&short[i]), bits(&all[i]), "K = 1 block, candidate {i}");
     }
 }
+
+#[test]
+fn strip_parallel_mapping_gives_the_one_invocation_numbers() {
+    // The workgroup mapping adds the same strip forces in the same order, so on one device
+    // it reproduces the one-invocation mapping bit for bit.
+    let Some(mut r) = runner() else { return };
+    let cands: Vec<Candidate> = mixed_batch().into_iter().take(6).collect();
+    let lane = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    r.mapping = gpu::Mapping::Strips;
+    let strips = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    for (i, (a, b)) in lane.iter().zip(&strips).enumerate() {
+        assert_eq!(a.status, b.status, "candidate {i}");
+        assert_eq!(bits(a), bits(b), "candidate {i}: lane {a:?}\nstrips {b:?}");
+    }
+}
+
+#[test]
+fn gpu_info_lists_adapters_or_says_what_to_install_with_status_2() {
+    let bin = env!("CARGO_BIN_EXE_bogieopt");
+    // The Vulkan loader reads its driver list from these variables: pointing them at a file
+    // that does not exist hides every driver, as on a machine with none installed.
+    let none = std::process::Command::new(bin)
+        .arg("gpu-info")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&none.stderr);
+    assert_eq!(none.status.code(), Some(2), "{err}");
+    assert!(err.contains("no GPU adapter") && err.contains("mesa-vulkan-drivers"), "{err}");
+    if runner().is_none() {
+        return;
+    }
+    let some = std::process::Command::new(bin).arg("gpu-info").output().unwrap();
+    let out = String::from_utf8_lossy(&some.stdout);
+    assert!(some.status.success(), "{}", String::from_utf8_lossy(&some.stderr));
+    assert!(out.contains("adapter 0:") && out.contains("f64 shaders (SHADER_F64): "), "{out}");
+}

@@ -185,8 +185,9 @@ impl GpuRunner {
         precision: Precision,
         progress: Option<&dyn Fn(u64, u64)>,
     ) -> Result<Vec<Outcome>, GpuError> {
-        let t_up = Instant::now();
+        // Pipeline compilation (once per precision, mapping and grid) is not upload time.
         let pi = self.pipeline(precision, batch)?;
+        let t_up = Instant::now();
         let hb = HostBuffers::from_batch(batch, self.mapping.lanes_per_group());
         let pipe = self.pipelines[pi].pipeline.clone();
         let bufs = self.upload(&hb, precision, &pipe);
