@@ -1,12 +1,12 @@
 //! GPU backend benchmarks: candidate-steps/s of the f32 (and, where offered, f64) step
-//! kernel against batch size 64 … 65 536, beside the CPU SIMD f64 backend on the same
+//! kernel against batch size 64 … 65 536, for both candidate-to-invocation mappings, beside the CPU SIMD f64 backend on the same
 //! candidates in the same run; and the upload, dispatch and readback overheads on their own.
 //!
 //! Runs unchanged on a real GPU (`BOGIEOPT_ADAPTER=NAME|INDEX` picks one). Without an
 //! adapter it prints why and measures nothing. `BOGIEOPT_BENCH_QUICK=1` (CI, lavapipe)
 //! keeps to batches of 64 and 256 and short measurements.
 
-use bogieopt::batch::gpu::{GpuContext, GpuRunner, Precision};
+use bogieopt::batch::gpu::{GpuContext, GpuRunner, Mapping, Precision};
 use bogieopt::batch::{run_batch, Backend, Batch};
 use bogieopt::params::Params;
 use bogieopt::sim::Candidate;
@@ -64,11 +64,15 @@ fn bench_gpu(c: &mut Criterion) {
         let batch = Batch::from_candidates(&cands, Backend::Scalar).unwrap();
         let steps: u64 = (0..batch.len).map(|i| batch.n_end[i]).sum();
         g.throughput(Throughput::Elements(steps));
-        for &p in &precisions {
-            g.bench_with_input(BenchmarkId::new(format!("gpu-{}", p.name()), n), &batch, |bch, b| {
+        // Both candidate-to-invocation mappings in f32 (the better one is the default,
+        // `Mapping::Lane`, on every device measured so far), f64 with the default mapping.
+        for (p, map) in precisions.iter().map(|&p| (p, Mapping::Lane)).chain([(Precision::F32, Mapping::Strips)]) {
+            r.mapping = map;
+            g.bench_with_input(BenchmarkId::new(format!("gpu-{}-{}", p.name(), map.name()), n), &batch, |bch, b| {
                 bch.iter(|| r.run(b, p, None).unwrap())
             });
         }
+        r.mapping = Mapping::Lane;
         // The CPU figure beside it (its throughput no longer grows past a few chunks per
         // thread, so the largest batches are skipped to keep the run short).
         if n <= 4096 {

@@ -14,8 +14,16 @@ use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
 
 /// Most record blocks one dispatch may produce (the record buffer's depth). With
-/// record_every = 4 that caps K at 4096 steps.
+/// record_every = 4 that caps K at 4096 steps. Large batches get fewer, so that the
+/// record buffer fits the device's largest storage binding (128 MiB on many devices).
 pub const MAX_BLOCKS_PER_DISPATCH: usize = 1024;
+
+/// The record depth for `padded` lanes of `real_bytes`: [`MAX_BLOCKS_PER_DISPATCH`], or
+/// fewer where the binding limit `max_binding` (bytes) requires it; at least 1.
+pub fn record_depth(padded: usize, real_bytes: usize, max_binding: u64) -> usize {
+    let fit = (max_binding / (padded * real_bytes) as u64) as usize;
+    fit.clamp(1, MAX_BLOCKS_PER_DISPATCH)
+}
 
 /// Wall time aimed at per dispatch: short enough for progress and for display-driver
 /// watchdogs (~2 s), long enough that the per-submit overhead (~0.1 ms) is negligible.
@@ -119,7 +127,7 @@ impl GpuRunner {
         Ok(self.pipelines.len() - 1)
     }
 
-    fn upload(&self, hb: &HostBuffers, p: Precision, pipe: &wgpu::ComputePipeline) -> Buffers {
+    fn upload(&self, hb: &HostBuffers, p: Precision, depth: usize, pipe: &wgpu::ComputePipeline) -> Buffers {
         let d = &self.ctx.device;
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
         let init = |label: &str, contents: &[u8]| {
@@ -143,8 +151,8 @@ impl GpuRunner {
         let tables = init("tables", bytemuck::cast_slice(&hb.tables));
         let state = init("state", &reals(&hb.state, p));
         let status = init("status", bytemuck::cast_slice(&vec![0u32; layout::STATUS_ROWS * hb.padded]));
-        let record = empty("record", rb * MAX_BLOCKS_PER_DISPATCH * hb.padded, storage);
-        let record_read = empty("record read", rb * MAX_BLOCKS_PER_DISPATCH * hb.padded, read);
+        let record = empty("record", rb * depth * hb.padded, storage);
+        let record_read = empty("record read", rb * depth * hb.padded, read);
         let result_read = empty("result read", rb * layout::RESULT_ROWS.len() * hb.padded, read);
         let status_read = empty("status read", 4 * layout::STATUS_ROWS * hb.padded, read);
         let entries: Vec<wgpu::BindGroupEntry> = [&params, &model, &consts, &nodes, &lanes, &tables, &state, &status, &record]
@@ -190,10 +198,12 @@ impl GpuRunner {
         let t_up = Instant::now();
         let hb = HostBuffers::from_batch(batch, self.mapping.lanes_per_group());
         let pipe = self.pipelines[pi].pipeline.clone();
-        let bufs = self.upload(&hb, precision, &pipe);
+        let depth =
+            record_depth(hb.padded, real_bytes(precision), self.ctx.device.limits().max_storage_buffer_binding_size);
+        let bufs = self.upload(&hb, precision, depth, &pipe);
         let mut stats = RunStats {
             upload: t_up.elapsed(),
-            device_bytes: hb.device_bytes(real_bytes(precision), MAX_BLOCKS_PER_DISPATCH),
+            device_bytes: hb.device_bytes(real_bytes(precision), depth),
             ..Default::default()
         };
         let every = batch.record_every;
@@ -208,7 +218,7 @@ impl GpuRunner {
         let t_run = Instant::now();
         while n < hb.n_max {
             let remaining_blocks = (hb.n_max - n).div_ceil(every) as usize;
-            let kb = self.fixed_blocks.unwrap_or(k_blocks).min(remaining_blocks).clamp(1, MAX_BLOCKS_PER_DISPATCH);
+            let kb = self.fixed_blocks.unwrap_or(k_blocks).min(remaining_blocks).clamp(1, depth);
             let count = kb as u64 * every;
             let sp = StepParams {
                 padded: pad as u32,
@@ -245,7 +255,7 @@ impl GpuRunner {
             }
             let per_block = elapsed.as_secs_f64() / kb as f64;
             let want = (TARGET_DISPATCH.as_secs_f64() / per_block.max(1e-9)) as usize;
-            k_blocks = want.clamp(1, (2 * kb).min(MAX_BLOCKS_PER_DISPATCH));
+            k_blocks = want.clamp(1, (2 * kb).min(depth));
         }
         stats.dispatch = t_run.elapsed();
 
