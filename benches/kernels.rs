@@ -4,7 +4,8 @@
 //!
 //! `BOGIEOPT_BENCH_QUICK=1` (CI) shortens every measurement and skips the large batches.
 
-use bogieopt::batch::{isa, run_batch, Backend, Batch, Isa};
+use bogieopt::batch::build::{build_batch, TrackCache};
+use bogieopt::batch::{cpu, isa, Backend, Isa};
 use bogieopt::contact::fastsim::{Flexibility, Grid, TangentialProblem};
 use bogieopt::lane::simd::{F32x16, F64x8};
 use bogieopt::lane::Lane;
@@ -96,15 +97,17 @@ fn bench_step(c: &mut Criterion) {
     for &n in sizes {
         let cands = candidates(n);
         for backend in [Backend::Scalar, Backend::Simd, Backend::SimdF32] {
-            let batch = Batch::from_candidates(&cands, backend).unwrap();
-            let steps: u64 = (0..batch.len).map(|i| batch.n_end[i]).sum();
+            let batch = build_batch(&cands, backend.width(), &mut TrackCache::new(1 << 30)).unwrap();
+            let steps = batch.total_steps();
             g.throughput(Throughput::Elements(steps));
             for threads in [1usize, 2] {
                 if backend == Backend::Scalar && n >= 1024 && threads == 1 && quick() {
                     continue;
                 }
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let isa = Isa::detect();
                 g.bench_with_input(BenchmarkId::new(format!("{}-t{threads}", backend.name()), n), &batch, |bch, b| {
-                    bch.iter(|| run_batch(b, backend, Some(threads), None))
+                    bch.iter(|| cpu::run(&pool, isa, backend, b, None, 0, steps))
                 });
             }
         }

@@ -7,8 +7,9 @@
 //! - [`dynamics`]: 5-DOF right-hand side and RK4.
 //! - [`objectives`]: Γw, Γc accumulation and the Γs signal pipeline.
 //! - [`track`]: irregularity realisations.
-//! - [`sim`]: candidate setup and the lockstep step loop.
-//! - [`batch`]: structure-of-arrays batches, backends (scalar, SIMD f64/f32), rayon.
+//! - [`layout`]: the structure-of-arrays batch, flat track tables, run state and outputs.
+//! - [`sim`]: candidate setup, the resumable lockstep step loop, the host-side finish.
+//! - [`batch`]: the long-lived `Evaluator`: backends (scalar, SIMD f64/f32), rayon, track cache.
 //! - [`params`]: embedded defaults, user TOML, validation.
 //! - [`optim`]: physics-free multi-objective optimiser over a batch objective function.
 //! - [`design`]: the damper problem as a batch objective function, the paper's procedure.
@@ -20,6 +21,7 @@ pub mod contact;
 pub mod design;
 pub mod dynamics;
 pub mod lane;
+pub mod layout;
 pub mod objectives;
 pub mod optim;
 pub mod params;

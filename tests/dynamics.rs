@@ -1,13 +1,14 @@
 //! Dynamics verification (SPEC §12): static equilibrium, free vibration, steady curving,
 //! dt convergence, failure reporting and reproducibility.
 
-use bogieopt::batch::{Batch, LaneSetup};
+use bogieopt::batch::simulate_one;
+use bogieopt::layout::{Batch, LaneSetup, RunBuffers, TrackTables};
 use bogieopt::contact::fastsim::Grid;
 use bogieopt::dynamics::steady::quasi_static;
 use bogieopt::dynamics::{State, PHI, PSI, X, Y, Z};
 use bogieopt::params::{Params, Rails, VerticalLevel};
-use bogieopt::sim::run::finish;
-use bogieopt::sim::{self, model_scalars, run_chunk, simulate_one, Candidate, TraceRow};
+use bogieopt::sim::run::{chunk_end, finish, run_steps};
+use bogieopt::sim::{self, model_scalars, Candidate, TraceRow};
 use bogieopt::track::TrackRealisation;
 use std::sync::Arc;
 
@@ -26,11 +27,13 @@ fn run_ideal(c: &Candidate, initial: State<f64>, run_in: f64, length: f64) -> (V
     let dt = p.integration.dt;
     let mut lane = LaneSetup::new(model, &track, 0, run_in, length, dt, 0.0, sim::safety_limit(p));
     lane.initial = initial;
-    let batch = Batch::new(&[lane], vec![track], 1, dt, 1, sim::grid(p), sim::safety_settings(p));
+    let tables = TrackTables::from_realisations([&track]);
+    let batch = Batch::new(&[lane], tables, 1, dt, 1, sim::grid(p), sim::safety_settings(p));
     let mut rows = Vec::new();
     let mut push = |r: &TraceRow| rows.push(*r);
-    let raw = run_chunk::<f64>(&batch, 0, Some(&mut push));
-    let o = finish(&raw[0], &batch, 0);
+    let mut bufs = RunBuffers::new(&batch);
+    run_steps::<f64>(&batch, 0, &mut bufs.chunks_mut(&batch)[0], 0, chunk_end(&batch, 0), Some(&mut push));
+    let o = finish(&bufs, &batch, 0);
     (rows, o)
 }
 

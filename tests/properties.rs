@@ -27,7 +27,11 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     /// Coulomb: every cell's traction is at most μ p_n, so |F| never exceeds the force of
-    /// full sliding, μ Σ p_n ΔA (which a huge pure ξ reaches exactly).
+    /// full sliding, μ Σ p_n ΔA (which a huge pure ξ reaches). The projection scale
+    /// μ p_n / |p| is computed in f32 in every lane type (`Lane::div_sqrt_f32`): a divide
+    /// and a square root, each within ½ ulp of f32 (6e-8), so a saturated cell's traction
+    /// may exceed μ p_n by up to ≈ 2e-7 relative; 1e-6 bounds that with margin (the bound
+    /// was 1e-12 before the f32 scale, and failed for some random draws since).
     #[test]
     fn creep_force_never_exceeds_full_sliding(
         a in 2e-3f64..8e-3, ratio in 0.2f64..3.0, n in 1e3f64..1e5,
@@ -38,7 +42,7 @@ proptest! {
         let f = fastsim(&grid, &problem(a, b, n, xi, eta, spin));
         let full = fastsim(&grid, &problem(a, b, n, 1e3, 0.0, 0.0)).fx.abs();
         let t = (f.fx * f.fx + f.fy * f.fy).sqrt();
-        prop_assert!(t <= full * (1.0 + 1e-12), "|F| {} > full sliding {}", t, full);
+        prop_assert!(t <= full * (1.0 + 1e-6), "|F| {} > full sliding {}", t, full);
         prop_assert!(full <= 0.15 * n * 1.2);
     }
 

@@ -1,16 +1,17 @@
 //! Run-time choice of the instruction set, once per batch.
 //!
-//! The generic step loop (`sim::run::run_chunk`) and everything under it are
+//! The generic step loop (`sim::run::run_steps`) and everything under it are
 //! `#[inline(always)]`, so instantiating it inside a `#[target_feature]` function compiles
 //! the whole kernel for that instruction set. This does not rely on `-C target-cpu`:
 //! a default build carries AVX-512, AVX2 and baseline versions and picks one at run time.
 //! No fused multiply-add is introduced (Rust never contracts `a * b + c`), so every
 //! version gives the same bits.
 
-use super::{Backend, Batch};
+use super::Backend;
+use crate::layout::{Batch, ChunkBuffers};
 use crate::lane::simd::{F32x16, F64x8};
 use crate::lane::Lane;
-use crate::sim::run::{run_chunk as kernel, LaneRaw};
+use crate::sim::run::run_steps as kernel;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
@@ -51,38 +52,47 @@ impl Isa {
     }
 }
 
-/// Runs the chunk starting at lane `base` with `backend`'s lane type under `isa`.
-pub fn run_chunk(isa: Isa, backend: Backend, batch: &Batch, base: usize) -> Vec<LaneRaw> {
+/// Integrates steps [n_from, n_to) of the chunk at lane `base` with `backend`'s lane type
+/// under `isa`; returns whether the chunk has work left (see `sim::run::run_steps`).
+pub fn run_steps(
+    isa: Isa,
+    backend: Backend,
+    batch: &Batch,
+    base: usize,
+    buf: &mut ChunkBuffers,
+    n_from: u64,
+    n_to: u64,
+) -> bool {
     match backend {
         // The reference is the plain build: no dispatch, so it is what every other
         // instantiation is checked against.
-        Backend::Scalar => kernel::<f64>(batch, base, None),
-        Backend::Simd => dispatch::<F64x8>(isa, batch, base),
-        Backend::SimdF32 => dispatch::<F32x16>(isa, batch, base),
+        Backend::Scalar => kernel::<f64>(batch, base, buf, n_from, n_to, None),
+        Backend::Simd => dispatch::<F64x8>(isa, batch, base, buf, n_from, n_to),
+        Backend::SimdF32 => dispatch::<F32x16>(isa, batch, base, buf, n_from, n_to),
     }
 }
 
-fn dispatch<L: Lane>(isa: Isa, batch: &Batch, base: usize) -> Vec<LaneRaw> {
+fn dispatch<L: Lane>(isa: Isa, batch: &Batch, base: usize, buf: &mut ChunkBuffers, n_from: u64, n_to: u64) -> bool {
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::detect` only returns Avx512/Avx2 when the CPU has those features.
-        Isa::Avx512 => unsafe { run_avx512::<L>(batch, base) },
+        Isa::Avx512 => unsafe { run_avx512::<L>(batch, base, buf, n_from, n_to) },
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { run_avx2::<L>(batch, base) },
-        _ => kernel::<L>(batch, base, None),
+        Isa::Avx2 => unsafe { run_avx2::<L>(batch, base, buf, n_from, n_to) },
+        _ => kernel::<L>(batch, base, buf, n_from, n_to, None),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,sse4.2,fma,bmi1,bmi2")]
-unsafe fn run_avx512<L: Lane>(batch: &Batch, base: usize) -> Vec<LaneRaw> {
-    kernel::<L>(batch, base, None)
+unsafe fn run_avx512<L: Lane>(batch: &Batch, base: usize, buf: &mut ChunkBuffers, n_from: u64, n_to: u64) -> bool {
+    kernel::<L>(batch, base, buf, n_from, n_to, None)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx,sse4.2,fma,bmi1,bmi2")]
-unsafe fn run_avx2<L: Lane>(batch: &Batch, base: usize) -> Vec<LaneRaw> {
-    kernel::<L>(batch, base, None)
+unsafe fn run_avx2<L: Lane>(batch: &Batch, base: usize, buf: &mut ChunkBuffers, n_from: u64, n_to: u64) -> bool {
+    kernel::<L>(batch, base, buf, n_from, n_to, None)
 }
 
 /// Benchmark/driver entry for the contact kernel alone: solves every problem of `probs`

@@ -4,7 +4,7 @@ use super::args::parse_positive;
 use super::output::write_atomic;
 use super::simulate_cmd::RunOptions;
 use super::usage;
-use crate::batch::{evaluate, Backend};
+use crate::batch::{Backend, Evaluator, Progress};
 use crate::params::Params;
 use crate::sim::{Candidate, Outcome};
 use clap::Args;
@@ -36,8 +36,8 @@ pub struct BatchArgs {
 pub struct ExecOptions {
     /// Kernel backend: scalar (f64 reference), simd (f64, 8 lanes) or simd-f32 (16 lanes).
     /// Default: scalar for `simulate`, simd for the batch commands.
-    #[arg(long, value_name = "scalar|simd|simd-f32")]
-    pub backend: Option<String>,
+    #[arg(long, value_enum)]
+    pub backend: Option<Backend>,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N", value_parser = parse_threads)]
     pub threads: Option<usize>,
@@ -53,10 +53,12 @@ fn parse_threads(s: &str) -> Result<usize, String> {
 
 impl ExecOptions {
     pub fn backend(&self, default: Backend) -> anyhow::Result<Backend> {
-        match &self.backend {
-            None => Ok(default),
-            Some(b) => b.parse::<Backend>().map_err(|e| usage(format!("--backend: {e}"))),
-        }
+        Ok(self.backend.unwrap_or(default))
+    }
+
+    /// The command's one evaluator.
+    pub fn evaluator(&self, default: Backend) -> anyhow::Result<Evaluator> {
+        Ok(Evaluator::new(self.backend(default)?, self.threads)?)
     }
 }
 
@@ -141,14 +143,15 @@ pub fn parse_candidates(text: &str, base: &Arc<Params>) -> anyhow::Result<Parsed
 
 pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let base = Arc::new(a.run.params()?);
-    let backend = a.exec.backend(Backend::Simd)?;
+    let mut evaluator = a.exec.evaluator(Backend::Simd)?;
+    let backend = evaluator.backend();
     let text =
         std::fs::read_to_string(&a.input).map_err(|e| usage(format!("cannot read {}: {e}", a.input.display())))?;
     let (cols, rows, cands) = parse_candidates(&text, &base)?;
-    let bar = super::progress::bar(cands.len().div_ceil(backend.width()) as u64, "chunks");
-    let tick = || bar.inc(1);
+    let bar = super::progress::bar(cands.iter().map(|c| c.steps()).sum(), "steps");
+    let tick = |p: Progress| bar.set_position(p.steps_done);
     let start = std::time::Instant::now();
-    let outs = evaluate(&cands, backend, a.exec.threads, Some(&tick))?;
+    let outs = evaluator.evaluate(&cands, Some(&tick))?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let text = if a.json { results_json(&cols, &rows, &outs, backend, wall) } else { results_csv(&cols, &rows, &outs) };

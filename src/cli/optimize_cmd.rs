@@ -5,7 +5,7 @@ use super::batch_cmd::ExecOptions;
 use super::output::write_atomic;
 use super::simulate_cmd::RunOptions;
 use super::usage;
-use crate::batch::Backend;
+use crate::batch::{Backend, Evaluator};
 use crate::design::problem::ObjectiveSet;
 use crate::design::procedure::{
     self, Algorithm, Checkpoint, OptimizeSettings, ScenarioResult, SpeedMode, PAPER_TABLE_4,
@@ -93,17 +93,30 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&dir).map_err(|e| usage(format!("cannot create {}: {e}", dir.display())))?;
     let ck_path = dir.join(CHECKPOINT);
-    let bar = super::progress::bar(0, "generations");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} gen  {msg}")
-            .expect("template")
-            .progress_chars("=> "),
-    );
+    // One progress bar per scenario: they run in lockstep.
+    let multi = indicatif::MultiProgress::new();
+    let style = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} gen  {msg}")
+        .expect("template")
+        .progress_chars("=> ");
+    let bars: std::collections::HashMap<String, indicatif::ProgressBar> = ck
+        .scenarios
+        .iter()
+        .filter(|e| e.result.is_none())
+        .map(|e| {
+            let b = multi.add(indicatif::ProgressBar::new(0));
+            b.set_style(style.clone());
+            b.set_message(format!("{} waiting", e.name));
+            (e.name.clone(), b)
+        })
+        .collect();
+    let mut evaluator = Evaluator::new(ck.settings.backend, ck.settings.threads)?;
     let start = std::time::Instant::now();
-    procedure::run(
+    procedure::run_with(
         &mut ck,
+        &mut evaluator,
         |c| Ok(write_atomic(&ck_path, serde_json::to_string(c)?.as_bytes())?),
         |r| {
+            let Some(bar) = bars.get(r.scenario) else { return };
             bar.set_length(r.generations as u64);
             bar.set_position(r.generation as u64);
             bar.set_message(format!(
@@ -117,7 +130,9 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
             ));
         },
     )?;
-    bar.finish_and_clear();
+    for b in bars.values() {
+        b.finish_and_clear();
+    }
     write_outputs(&dir, &ck, start.elapsed().as_secs_f64())?;
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
     print!("{}", table4_markdown(&results));

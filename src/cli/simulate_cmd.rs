@@ -4,7 +4,7 @@ use super::args::{parse_damping, parse_grid, parse_non_negative, parse_positive}
 use super::output::write_atomic;
 use super::usage;
 use crate::params::{Bound, Params, Rails, VerticalLevel};
-use crate::sim::{simulate_one, Candidate, Outcome, TraceRow};
+use crate::sim::{Candidate, Outcome, TraceRow};
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
@@ -129,17 +129,15 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     c.validate()?;
     let start = Instant::now();
     let mut rows: Vec<TraceRow> = Vec::new();
-    let backend = a.exec.backend(crate::batch::Backend::Scalar)?;
+    let mut evaluator = a.exec.evaluator(crate::batch::Backend::Scalar)?;
     let outcome = if a.trace.is_some() {
-        if backend != crate::batch::Backend::Scalar {
+        if evaluator.backend() != crate::batch::Backend::Scalar {
             return Err(usage("--trace records the scalar reference run: use it with --backend scalar"));
         }
         let mut push = |r: &TraceRow| rows.push(*r);
-        simulate_one(&c, Some(&mut push))?
-    } else if backend == crate::batch::Backend::Scalar {
-        simulate_one(&c, None)?
+        evaluator.trace(&c, Some(&mut push))?
     } else {
-        crate::batch::evaluate(std::slice::from_ref(&c), backend, a.exec.threads, None)?.remove(0)
+        evaluator.evaluate(std::slice::from_ref(&c), None)?.remove(0)
     };
     let wall = start.elapsed().as_secs_f64();
     if let Some(path) = &a.trace {

@@ -2,7 +2,7 @@
 //! objective and constraint vectors out, one batch per generation. This adapter is the
 //! only place where the physics-free optimiser meets the simulator.
 
-use crate::batch::{evaluate, Backend};
+use crate::batch::EvaluateCandidates;
 use crate::optim::{BatchProblem, Evaluation};
 use crate::sim::{Candidate, Outcome};
 use serde::{Deserialize, Serialize};
@@ -60,18 +60,18 @@ impl Thresholds {
 }
 
 /// Damper design at one speed on one scenario.
-pub struct DamperProblem {
+pub struct DamperProblem<'a> {
     /// Everything but the dampers: parameters, scenario, speed, track seed.
     pub base: Candidate,
     pub objectives: ObjectiveSet,
     pub thresholds: Thresholds,
-    pub backend: Backend,
-    pub threads: Option<usize>,
+    /// Where the candidates go: the command's evaluator, or a lockstep participant.
+    pub eval: &'a mut dyn EvaluateCandidates,
     /// Wall time spent in `evaluate`, s.
     pub eval_seconds: f64,
 }
 
-impl DamperProblem {
+impl DamperProblem<'_> {
     pub fn candidates(&self, xs: &[Vec<f64>]) -> Vec<Candidate> {
         xs.iter().map(|x| Candidate { dampers: [x[0], x[1], x[2]], ..self.base.clone() }).collect()
     }
@@ -85,7 +85,7 @@ impl DamperProblem {
     }
 }
 
-impl BatchProblem for DamperProblem {
+impl BatchProblem for DamperProblem<'_> {
     fn n_var(&self) -> usize {
         3
     }
@@ -107,7 +107,7 @@ impl BatchProblem for DamperProblem {
         let cands = self.candidates(xs);
         // Candidates come from within the validated bounds, so a setup error here is a bug
         // in the caller's parameters; report every candidate as failed rather than panic.
-        let outs = match evaluate(&cands, self.backend, self.threads, None) {
+        let outs = match self.eval.evaluate_candidates(&cands) {
             Ok(o) => o,
             Err(e) => {
                 self.eval_seconds += start.elapsed().as_secs_f64();

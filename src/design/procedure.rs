@@ -5,7 +5,8 @@
 //! result as an uninterrupted one.
 
 use super::problem::{DamperProblem, ObjectiveSet, Thresholds};
-use crate::batch::{evaluate, Backend};
+use super::lockstep::Gate;
+use crate::batch::{Backend, EvaluateCandidates, Evaluator};
 use crate::optim::exact;
 use crate::optim::{
     hypervolume, search_max_speed, Gamultiobj, GamultiobjSettings, GamultiobjState, MutationScale, Nsga2,
@@ -14,7 +15,7 @@ use crate::optim::{
 use crate::params::Params;
 use crate::sim::Candidate;
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -302,12 +303,13 @@ fn base_candidate(params: &Arc<Params>, s: &OptimizeSettings, scenario: &str, sp
 /// Members of the final non-dominated set with all three objectives. The optimiser keeps
 /// only the objectives it minimises, so the front is evaluated once more (one batch; the
 /// simulation is deterministic, so these are the values the optimiser saw).
-fn front_members(opt: &AnyOpt, problem: &DamperProblem) -> anyhow::Result<Vec<Member>> {
+fn front_members(opt: &AnyOpt, problem: &mut DamperProblem) -> anyhow::Result<Vec<Member>> {
     let xs: Vec<Vec<f64>> = opt.population().iter().filter(|m| m.rank == 0).map(|m| m.x.clone()).collect();
     if xs.is_empty() {
         return Ok(vec![]);
     }
-    let outs = evaluate(&problem.candidates(&xs), problem.backend, problem.threads, None)?;
+    let cands = problem.candidates(&xs);
+    let outs = problem.eval.evaluate_candidates(&cands)?;
     Ok(xs
         .iter()
         .zip(&outs)
@@ -322,21 +324,80 @@ fn front_members(opt: &AnyOpt, problem: &DamperProblem) -> anyhow::Result<Vec<Me
         .collect())
 }
 
-/// Runs (or resumes) everything in `ck`. `save` is called with the checkpoint after every
-/// generation; `report` after every generation for progress display.
+/// Runs (or resumes) everything in `ck` on an evaluator of its settings' backend and
+/// threads; see [`run_with`].
 pub fn run(
     ck: &mut Checkpoint,
-    mut save: impl FnMut(&Checkpoint) -> anyhow::Result<()>,
-    mut report: impl FnMut(&GenerationReport),
+    save: impl FnMut(&Checkpoint) -> anyhow::Result<()> + Send,
+    report: impl FnMut(&GenerationReport) + Send,
+) -> anyhow::Result<()> {
+    let mut evaluator = Evaluator::new(ck.settings.backend, ck.settings.threads)?;
+    run_with(ck, &mut evaluator, save, report)
+}
+
+/// Runs (or resumes) everything in `ck` on `evaluator`. The scenarios still to do run
+/// in lockstep, each on its own thread with its own optimiser and speed search, their
+/// generations pooled into one evaluator batch (`lockstep::Gate`); each scenario's results
+/// are those it would have alone. `save` is called with the checkpoint after every
+/// generation of any scenario; `report` after every generation for progress display.
+pub fn run_with(
+    ck: &mut Checkpoint,
+    evaluator: &mut Evaluator,
+    save: impl FnMut(&Checkpoint) -> anyhow::Result<()> + Send,
+    report: impl FnMut(&GenerationReport) + Send,
 ) -> anyhow::Result<()> {
     let params = Arc::new(ck.params.clone());
     let s = ck.settings.clone();
     let th = thresholds(&s, &params);
-    for si in 0..ck.scenarios.len() {
-        if ck.scenarios[si].result.is_some() {
-            continue;
-        }
-        let name = ck.scenarios[si].name.clone();
+    let todo: Vec<usize> = (0..ck.scenarios.len()).filter(|&i| ck.scenarios[i].result.is_none()).collect();
+    if todo.is_empty() {
+        return Ok(());
+    }
+    let entries: Vec<ScenarioProgress> = todo.iter().map(|&i| ck.scenarios[i].clone()).collect();
+    let shared = Mutex::new((ck, save, report));
+    let gate = Gate::new(evaluator, todo.len());
+    let results: Vec<anyhow::Result<()>> = std::thread::scope(|sc| {
+        let handles: Vec<_> = todo
+            .iter()
+            .zip(entries)
+            .enumerate()
+            .map(|(id, (&si, mut entry))| {
+                let (gate, shared, params, s, th) = (&gate, &shared, &params, &s, &th);
+                sc.spawn(move || -> anyhow::Result<()> {
+                    let mut eval = gate.participant(id);
+                    let mut save_entry = |e: &ScenarioProgress| -> anyhow::Result<()> {
+                        let mut g = shared.lock().map_err(|_| anyhow::anyhow!("checkpoint lock poisoned"))?;
+                        let (ck, save, _) = &mut *g;
+                        ck.scenarios[si] = e.clone();
+                        save(ck)
+                    };
+                    let mut report = |r: &GenerationReport| {
+                        if let Ok(mut g) = shared.lock() {
+                            (g.2)(r);
+                        }
+                    };
+                    run_scenario(&mut entry, params, s, th, &mut eval, &mut save_entry, &mut report)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a scenario thread panicked")))).collect()
+    });
+    results.into_iter().collect()
+}
+
+/// One scenario's procedure: the speed search, an optimisation per speed, then d0 and
+/// d* at the maximum admissible speed. `entry` is this scenario's checkpoint entry.
+fn run_scenario(
+    entry: &mut ScenarioProgress,
+    params: &Arc<Params>,
+    s: &OptimizeSettings,
+    th: &Thresholds,
+    eval: &mut dyn EvaluateCandidates,
+    save: &mut dyn FnMut(&ScenarioProgress) -> anyhow::Result<()>,
+    report: &mut dyn FnMut(&GenerationReport),
+) -> anyhow::Result<()> {
+    {
+        let name = entry.name.clone();
         let sc = params.scenario(&name)?.clone();
         let v_start = s.vmax.unwrap_or(sc.speed);
         let search = SpeedSearch {
@@ -367,10 +428,10 @@ pub fn run(
                 return infeasible(v);
             }
             // A speed already finished before an interruption: replay its record.
-            if let Some(t) = ck.scenarios[si].trials.iter().find(|t| t.speed == v) {
+            if let Some(t) = entry.trials.iter().find(|t| t.speed == v) {
                 return SpeedTrial { feasible: t.feasible, outcome: t.clone() };
             }
-            match run_speed(ck, si, &params, &s, &th, v, &mut save, &mut report) {
+            match run_speed(entry, params, s, th, v, &mut *eval, &mut *save, &mut *report) {
                 Ok(t) => SpeedTrial { feasible: t.feasible, outcome: t },
                 Err(e) => {
                     failure = Some(e);
@@ -388,8 +449,8 @@ pub fn run(
         let d0 = [params.dampers.cx, params.dampers.cy, params.dampers.cz];
         let (initial, optimized, d_star) = match best.as_ref().and_then(|t| t.best.clone().map(|b| (t.speed, b))) {
             Some((v, b)) => {
-                let base = base_candidate(&params, &s, &name, v)?;
-                let outs = evaluate(&[Candidate { dampers: d0, ..base }], s.backend, s.threads, None)?;
+                let base = base_candidate(params, s, &name, v)?;
+                let outs = eval.evaluate_candidates(&[Candidate { dampers: d0, ..base }])?;
                 let o0 = Objectives { wear: outs[0].wear, comfort: outs[0].comfort, safety: outs[0].safety };
                 let ostar = Objectives { wear: b.wear, comfort: b.comfort, safety: b.safety };
                 (Some(o0), Some(ostar), Some([b.dampers[0], b.dampers[1], b.dampers[2]]))
@@ -405,9 +466,9 @@ pub fn run(
             }),
             _ => None,
         };
-        let trials = &ck.scenarios[si].trials;
+        let trials = &entry.trials;
         let gens: usize = trials.iter().map(|t| t.generations.max(1)).sum();
-        ck.scenarios[si].result = Some(ScenarioResult {
+        entry.result = Some(ScenarioResult {
             scenario: name.clone(),
             v_max: result.max_admissible_speed,
             d_star,
@@ -419,7 +480,7 @@ pub fn run(
             seconds: trials.iter().map(|t| t.seconds).sum(),
             optimiser_seconds_per_generation: trials.iter().map(|t| t.optimiser_seconds).sum::<f64>() / gens as f64,
         });
-        save(ck)?;
+        save(entry)?;
     }
     Ok(())
 }
@@ -427,25 +488,24 @@ pub fn run(
 /// One optimisation at speed v (resumed from the checkpoint if it was in progress).
 #[allow(clippy::too_many_arguments)]
 fn run_speed(
-    ck: &mut Checkpoint,
-    si: usize,
+    entry: &mut ScenarioProgress,
     params: &Arc<Params>,
     s: &OptimizeSettings,
     th: &Thresholds,
     v: f64,
-    save: &mut impl FnMut(&Checkpoint) -> anyhow::Result<()>,
-    report: &mut impl FnMut(&GenerationReport),
+    eval: &mut dyn EvaluateCandidates,
+    save: &mut dyn FnMut(&ScenarioProgress) -> anyhow::Result<()>,
+    report: &mut dyn FnMut(&GenerationReport),
 ) -> anyhow::Result<TrialRecord> {
-    let name = ck.scenarios[si].name.clone();
+    let name = entry.name.clone();
     let mut problem = DamperProblem {
         base: base_candidate(params, s, &name, v)?,
         objectives: s.objectives,
         thresholds: *th,
-        backend: s.backend,
-        threads: s.threads,
+        eval,
         eval_seconds: 0.0,
     };
-    let resume = ck.scenarios[si]
+    let resume = entry
         .current
         .as_ref()
         .filter(|c| c.speed == v)
@@ -466,9 +526,9 @@ fn run_speed(
         let hv = reference.as_ref().map(|r| hypervolume(&feasible, r)).unwrap_or(0.0);
         let seconds = prev_seconds + start.elapsed().as_secs_f64();
         let opt_seconds = prev_opt + (start.elapsed().as_secs_f64() - problem.eval_seconds).max(0.0);
-        ck.scenarios[si].current =
+        entry.current =
             Some(InProgress { speed: v, state: opt.state(), seconds, optimiser_seconds: opt_seconds });
-        save(ck)?;
+        save(entry)?;
         report(&GenerationReport {
             scenario: &name,
             speed: v,
@@ -484,7 +544,7 @@ fn run_speed(
         }
         opt.step(&mut problem);
     }
-    let front = front_members(&opt, &problem)?;
+    let front = front_members(&opt, &mut problem)?;
     let best = front
         .iter()
         .filter(|m| m.feasible)
@@ -494,7 +554,7 @@ fn run_speed(
                 .then_with(|| a.dampers.partial_cmp(&b.dampers).unwrap_or(std::cmp::Ordering::Equal))
         })
         .cloned();
-    let cur = ck.scenarios[si].current.take().expect("set above");
+    let cur = entry.current.take().expect("set above");
     let record = TrialRecord {
         speed: v,
         feasible: best.is_some(),
@@ -505,8 +565,8 @@ fn run_speed(
         seconds: cur.seconds,
         optimiser_seconds: cur.optimiser_seconds,
     };
-    ck.scenarios[si].trials.push(record.clone());
-    save(ck)?;
+    entry.trials.push(record.clone());
+    save(entry)?;
     Ok(record)
 }
 

@@ -3,8 +3,10 @@
 //!
 //! The field list is written once (the `model_fields!` invocation below) and generates:
 //! [`ModelScalars`] (one candidate, f64), the structure-of-arrays layout used by
-//! `crate::batch::Batch` (field k of lane i at `soa[k * padded + i]`, the form a GPU
-//! buffer takes as-is) and [`ModelLanes::load`], which reads `L::WIDTH` consecutive lanes.
+//! `crate::layout::Batch` (field k of lane i at `soa[k * padded + i]`, the form a GPU
+//! buffer takes as-is), the index enum [`ModelField`], and [`ModelLanes::load`], which
+//! reads `L::WIDTH` consecutive lanes. `crate::layout::wgsl_constants` prints the same
+//! indices for the shaders.
 
 use crate::lane::Lane;
 
@@ -22,6 +24,15 @@ macro_rules! model_fields {
         #[derive(Clone, Copy, Debug)]
         pub struct ModelRaw<L: Lane> {
             $(pub $f: L,)*
+        }
+
+        /// The index of each field in the SoA buffer (`soa[f as usize * padded + i]`),
+        /// generated from the same list, so no code searches a field by its name.
+        #[allow(non_camel_case_types)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        #[repr(usize)]
+        pub enum ModelField {
+            $($f,)*
         }
 
         impl ModelScalars {

@@ -13,8 +13,8 @@ pub struct Accumulators<L: Lane> {
     /// otherwise cost f32 lanes ~1e-3 of relative accuracy).
     pub wear_sq: L,
     pub accel_sq: L,
-    wear_c: L,
-    accel_c: L,
+    pub wear_c: L,
+    pub accel_c: L,
     pub max_abs_y: L,
     pub flange_steps: L,
     pub peak_flange: L,

@@ -1,10 +1,10 @@
-//! One-candidate and chunked simulation: candidate setup (host), the lockstep step loop
-//! (generic over the lane type) and the host-side finish (Γs, status).
+//! Candidate setup (host), the resumable lockstep step loop (generic over the lane type)
+//! and the host-side finish (Γs, status). It sees the batch only through `crate::layout`.
 
 pub mod run;
 pub mod setup;
 
-pub use run::{run_chunk, TraceRow};
+pub use run::{finish, run_steps, TraceRow};
 pub use setup::{model_scalars, Candidate, SimError};
 
 use serde::Serialize;
@@ -89,12 +89,4 @@ pub fn grid(p: &Params) -> Grid {
 /// the signal pipeline's edge pad, 6 cutoff periods (0.3 s at 20 Hz), s.
 pub fn tail_time(p: &Params) -> f64 {
     crate::objectives::signal::EDGE_PAD_CUTOFF_PERIODS / p.safety.cutoff_hz
-}
-
-/// Simulates one candidate with the scalar f64 reference kernel (lane width 1).
-/// `trace` receives the state and outputs every `record_interval`.
-pub fn simulate_one(c: &Candidate, trace: Option<&mut dyn FnMut(&TraceRow)>) -> Result<Outcome, SimError> {
-    let batch = crate::batch::Batch::from_candidates(std::slice::from_ref(c), crate::batch::Backend::Scalar)?;
-    let raw = run_chunk::<f64>(&batch, 0, trace);
-    Ok(run::finish(&raw[0], &batch, 0))
 }

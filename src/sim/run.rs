@@ -1,14 +1,19 @@
-//! The lockstep step loop over one chunk of `L::WIDTH` lanes of a [`Batch`].
+//! The lockstep step loop over one chunk of `L::WIDTH` lanes of a [`Batch`], resumable:
+//! [`run_steps`] loads the lanes' state from [`ChunkBuffers`], integrates steps
+//! [n_from, n_to) and stores it back, so a batch can run K steps at a time (progress,
+//! a GPU dispatch's worth) and give the same bits as one block.
 //!
 //! All lanes share dt, the FASTSIM grid and the step counter n; each lane has its own
 //! window [n0, n1) and end n_end in steps (speeds differ, so durations differ). A lane
-//! stops changing (its state is selected, not branched) once n ≥ n_end or once it failed;
-//! the loop ends when no lane is active. The step loop allocates nothing: the
-//! shift-force records are preallocated to their final length.
+//! stops changing (its state is selected, not branched) once n ≥ n_end or once it failed.
+//! The loop allocates nothing: outputs are plain arrays written by index (fail code, the
+//! failing value and step, the shift-force record); `finish` (host) turns them into an
+//! [`Outcome`].
 
 use super::{Outcome, Status};
-use crate::batch::Batch;
+use crate::dynamics::model::ModelField;
 use crate::dynamics::{rk4_step, ModelLanes, Outputs, State, TrackSample, TrackSource, X, Y};
+use crate::layout::{hermite_sample, state as sf, Batch, ChunkBuffers, FailCode, RunBuffers, TABLES_PER_TRACK};
 use crate::lane::Lane;
 use crate::objectives::signal::safety_objective;
 use crate::objectives::Accumulators;
@@ -22,71 +27,67 @@ pub struct TraceRow {
     pub out: Outputs<f64>,
 }
 
-/// Per-lane raw results of a chunk, before the host-side Γs pipeline.
-#[derive(Clone, Debug)]
-pub struct LaneRaw {
-    pub wear_sq: f64,
-    pub accel_sq: f64,
-    pub max_abs_y: f64,
-    pub flange_steps: f64,
-    pub peak_flange: f64,
-    pub status: Status,
-    pub steps: u64,
-    /// Shift force, block means over `record_every` steps, from t = 0.
-    pub sum_y: Vec<f64>,
+/// The last step + 1 of the chunk starting at lane `base`.
+pub fn chunk_end(batch: &Batch, base: usize) -> u64 {
+    batch.n_end[base..base + batch.width].iter().copied().max().unwrap_or(0)
 }
 
-/// Integrates lanes [base, base + L::WIDTH) of `batch`.
-/// `trace` (lane `base` only) is called every `record_every` steps.
+/// Integrates steps [n_from, n_to) of lanes [base, base + L::WIDTH) of `batch`, resuming
+/// from and storing back into `buf`. Returns whether any lane is still active at `n_to`
+/// (false: the chunk is done). `trace` (lane `base` only) is called every `record_every`
+/// steps.
 #[inline(always)]
-pub fn run_chunk<L: Lane>(batch: &Batch, base: usize, mut trace: Option<&mut dyn FnMut(&TraceRow)>) -> Vec<LaneRaw> {
+pub fn run_steps<L: Lane>(
+    batch: &Batch,
+    base: usize,
+    buf: &mut ChunkBuffers,
+    n_from: u64,
+    n_to: u64,
+    mut trace: Option<&mut dyn FnMut(&TraceRow)>,
+) -> bool {
     let w = L::WIDTH;
-    assert!(base + w <= batch.padded, "chunk beyond the batch");
+    assert!(base + w <= batch.padded && batch.width == w, "chunk beyond the batch or of another width");
     let (dt, record_every, grid, pad) = (batch.dt, batch.record_every, &batch.grid, batch.padded);
     let m = ModelLanes::<L>::load(&batch.model, pad, base);
+    let ld = |k: usize| L::from_fn(|l| buf.state[k * w + l]);
     let mut st = State::<L>::zero();
     for c in 0..5 {
-        st.q[c] = L::from_fn(|l| batch.initial[c * pad + base + l]);
-        st.v[c] = L::from_fn(|l| batch.initial[(5 + c) * pad + base + l]);
+        st.q[c] = ld(sf::Q + c);
+        st.v[c] = ld(sf::V + c);
     }
-    let lanes = base..base + w;
+    let mut acc = Accumulators::<L>::new();
+    acc.wear_sq = ld(sf::WEAR_SQ);
+    acc.wear_c = ld(sf::WEAR_C);
+    acc.accel_sq = ld(sf::ACCEL_SQ);
+    acc.accel_c = ld(sf::ACCEL_C);
+    acc.max_abs_y = ld(sf::MAX_ABS_Y);
+    acc.flange_steps = ld(sf::FLANGE_STEPS);
+    acc.peak_flange = ld(sf::PEAK_FLANGE);
+    let mut sy_block = ld(sf::SY_BLOCK);
+    let mut failed = L::from_fn(|l| (buf.fail_code[l] != 0) as u8 as f64).gt(L::zero());
+
     let n0 = L::from_fn(|l| batch.n0[base + l] as f64);
     let n1 = L::from_fn(|l| batch.n1[base + l] as f64);
     let n_end = L::from_fn(|l| batch.n_end[base + l] as f64);
-    let n_max = lanes.clone().map(|i| batch.n_end[i]).max().unwrap_or(0);
-    let mut raw: Vec<LaneRaw> = lanes
-        .clone()
-        .map(|i| LaneRaw {
-            wear_sq: 0.0,
-            accel_sq: 0.0,
-            max_abs_y: 0.0,
-            flange_steps: 0.0,
-            peak_flange: 0.0,
-            status: Status::Ok,
-            steps: 0,
-            sum_y: Vec::with_capacity((batch.n_end[i] / record_every) as usize + 1),
-        })
-        .collect();
+    let n_stop = n_to.min(chunk_end(batch, base));
     // Track positions s = V t + x in f64 from the f64 speeds (an f32 lane's rounded speed
-    // would misplace the track by centimetres over a run).
-    let speed_field = speed_field();
+    // would misplace the track over a run).
     let mut speed = [0.0f64; 16];
-    for (l, v) in speed.iter_mut().enumerate().take(w) {
-        *v = batch.model[speed_field * pad + base + l];
+    let mut tables = [0usize; 16];
+    for l in 0..w {
+        speed[l] = batch.model_field(ModelField::speed, base + l);
+        tables[l] = TABLES_PER_TRACK * batch.track[base + l] as usize;
     }
-    let mut failed = L::mask_splat(false);
-    let mut acc = Accumulators::<L>::new();
-    let mut sy_block = L::zero();
     let zero = L::zero();
 
-    for n in 0..n_max {
+    for n in n_from..n_stop {
         let nf = L::splat(n as f64);
         let active = L::and(nf.lt(n_end), L::not(failed));
         if !L::any(active) {
             break;
         }
         let t = n as f64 * dt;
-        let mut track = ChunkTrack { batch, base, speed: &speed, t };
+        let mut track = ChunkTrack { batch, tables: &tables, speed: &speed, t };
         let (next, out) = rk4_step(&m, grid, &st, dt, &mut track);
         let in_window = L::and(active, L::and(nf.ge(n0), nf.lt(n1)));
         acc.add(in_window, &out, st.q[Y]);
@@ -96,11 +97,12 @@ pub fn run_chunk<L: Lane>(batch: &Batch, base: usize, mut trace: Option<&mut dyn
         let derailed = L::or(out.flange_overlap[0].gt(m.derail_overlap), out.flange_overlap[1].gt(m.derail_overlap));
         let bad = L::and(active, L::or(L::not(next.finite()), derailed));
         if L::any(bad) {
-            for (l, r) in raw.iter_mut().enumerate() {
+            for l in 0..w {
                 if L::mask_extract(bad, l) {
-                    r.status =
-                        Status::Failed { reason: failure_reason(&out, &next, l, m.derail_overlap.extract(l)), time: t };
-                    r.steps = n;
+                    let (code, value) = failure_code(&out, &next, l, m.derail_overlap.extract(l));
+                    buf.fail_code[l] = code as u32;
+                    buf.fail_value[l] = value;
+                    buf.fail_step[l] = n;
                 }
             }
             failed = L::or(failed, bad);
@@ -121,31 +123,40 @@ pub fn run_chunk<L: Lane>(batch: &Batch, base: usize, mut trace: Option<&mut dyn
 
         if (n + 1) % record_every == 0 {
             let inv = 1.0 / record_every as f64;
-            for (l, r) in raw.iter_mut().enumerate() {
-                if n < batch.n_end[base + l] && r.status.is_ok() {
-                    r.sum_y.push(sy_block.extract(l) * inv);
+            let k = ((n + 1) / record_every - 1) as usize;
+            for l in 0..w {
+                if n < batch.n_end[base + l] && buf.fail_code[l] == 0 {
+                    buf.records[batch.rec_offset[base + l] - buf.rec_base + k] = sy_block.extract(l) * inv;
                 }
             }
             sy_block = zero;
         }
     }
-    for (l, r) in raw.iter_mut().enumerate() {
-        r.wear_sq = acc.wear_sq.extract(l);
-        r.accel_sq = acc.accel_sq.extract(l);
-        r.max_abs_y = acc.max_abs_y.extract(l);
-        r.flange_steps = acc.flange_steps.extract(l);
-        r.peak_flange = acc.peak_flange.extract(l);
-        if r.status.is_ok() {
-            r.steps = batch.n_end[base + l];
+    let mut store = |k: usize, v: L| {
+        for l in 0..w {
+            buf.state[k * w + l] = v.extract(l);
         }
+    };
+    for c in 0..5 {
+        store(sf::Q + c, st.q[c]);
+        store(sf::V + c, st.v[c]);
     }
-    raw
+    store(sf::WEAR_SQ, acc.wear_sq);
+    store(sf::WEAR_C, acc.wear_c);
+    store(sf::ACCEL_SQ, acc.accel_sq);
+    store(sf::ACCEL_C, acc.accel_c);
+    store(sf::MAX_ABS_Y, acc.max_abs_y);
+    store(sf::FLANGE_STEPS, acc.flange_steps);
+    store(sf::PEAK_FLANGE, acc.peak_flange);
+    store(sf::SY_BLOCK, sy_block);
+    // Still work to do: some unfailed lane has not reached its end.
+    (0..w).any(|l| buf.fail_code[l] == 0 && n_stop < batch.n_end[base + l])
 }
 
 /// The chunk's tracks at step time t.
 struct ChunkTrack<'a> {
     batch: &'a Batch,
-    base: usize,
+    tables: &'a [usize; 16],
     speed: &'a [f64; 16],
     t: f64,
 }
@@ -153,20 +164,22 @@ struct ChunkTrack<'a> {
 impl<L: Lane> TrackSource<L> for ChunkTrack<'_> {
     #[inline(always)]
     fn sample(&mut self, offset: f64, x: L) -> TrackSample<L> {
-        sample_track(self.batch, self.base, self.speed, self.t + offset, x)
+        sample_track(self.batch, self.tables, self.speed, self.t + offset, x)
     }
 }
 
-/// Track under each lane at time t (s = V t + x), gathered lane by lane from its table.
+/// Track under each lane at time t (s = V t + x), gathered lane by lane from the flat
+/// tables.
 #[inline(always)]
-fn sample_track<L: Lane>(batch: &Batch, base: usize, speed: &[f64; 16], t: f64, x: L) -> TrackSample<L> {
+fn sample_track<L: Lane>(batch: &Batch, tables: &[usize; 16], speed: &[f64; 16], t: f64, x: L) -> TrackSample<L> {
     let mut buf = [[0.0f64; 6]; 16];
+    let (nodes, desc) = (&batch.tables.nodes[..], &batch.tables.tables[..]);
     for (l, b) in buf.iter_mut().enumerate().take(L::WIDTH) {
-        let tr = &batch.tracks[batch.track[base + l]];
+        let r = tables[l];
         let s = speed[l] * t + x.extract(l);
-        let (zl, dzl) = tr.z[0].eval(s);
-        let (zr, dzr) = tr.z[1].eval(s);
-        let (y, dy) = tr.y.eval(s);
+        let (zl, dzl) = hermite_sample(nodes, &desc[r], s);
+        let (zr, dzr) = hermite_sample(nodes, &desc[r + 1], s);
+        let (y, dy) = hermite_sample(nodes, &desc[r + 2], s);
         *b = [zl, dzl, zr, dzr, y, dy];
     }
     TrackSample {
@@ -177,23 +190,22 @@ fn sample_track<L: Lane>(batch: &Batch, base: usize, speed: &[f64; 16], t: f64, 
     }
 }
 
-fn failure_reason<L: Lane>(out: &Outputs<L>, next: &State<L>, l: usize, limit: f64) -> String {
+/// The fail code of lane l and the value that failed.
+fn failure_code<L: Lane>(out: &Outputs<L>, next: &State<L>, l: usize, limit: f64) -> (FailCode, f64) {
     let ov = [out.flange_overlap[0].extract(l), out.flange_overlap[1].extract(l)];
-    if ov[0] > limit || ov[1] > limit {
-        let (side, v) = if ov[0] > limit { ("left", ov[0]) } else { ("right", ov[1]) };
-        return format!(
-            "derailed: {side} flange overlap {:.1} mm beyond the gap exceeds the {:.1} mm limit",
-            v * 1e3,
-            limit * 1e3
-        );
+    if ov[0] > limit {
+        return (FailCode::DerailedLeft, ov[0]);
     }
-    let names = ["x", "y", "z", "psi", "phi"];
+    if ov[1] > limit {
+        return (FailCode::DerailedRight, ov[1]);
+    }
     for i in 0..5 {
-        if !next.q[i].extract(l).is_finite() || !next.v[i].extract(l).is_finite() {
-            return format!("diverged: non-finite {} (state blew up; try a smaller dt)", names[i]);
+        let (q, v) = (next.q[i].extract(l), next.v[i].extract(l));
+        if !q.is_finite() || !v.is_finite() {
+            return (FailCode::from_u32(i as u32 + 1), if q.is_finite() { v } else { q });
         }
     }
-    "diverged".into()
+    (FailCode::NonFiniteX, f64::NAN)
 }
 
 fn extract_state<L: Lane>(s: &State<L>, l: usize) -> State<f64> {
@@ -223,14 +235,15 @@ fn extract_outputs<L: Lane>(o: &Outputs<L>, l: usize) -> Outputs<f64> {
     }
 }
 
-/// Host-side finish of lane `i` of `batch`: the objective vector from the raw sums and
-/// the shift-force record.
-pub fn finish(raw: &LaneRaw, batch: &Batch, i: usize) -> Outcome {
+/// Host-side finish of (sorted) lane `i` of `batch`: the objective vector from the
+/// stored sums, the failure code and the shift-force record.
+pub fn finish(bufs: &RunBuffers, batch: &Batch, i: usize) -> Outcome {
     let (dt, every) = (batch.dt, batch.record_every);
     let nwin = (batch.n1[i] - batch.n0[i]) as f64;
-    let ok = raw.status.is_ok();
+    let code = FailCode::from_u32(bufs.fail_code[i]);
+    let ok = code == FailCode::Ok;
     let nan = f64::NAN;
-    let speed = batch.model[speed_field() * batch.padded + i];
+    let speed = batch.model_field(ModelField::speed, i);
     let safety_value = if ok {
         // Sample k of the record is the mean over steps [kD, kD + D): its time stamp is
         // the block centre (kD + (D − 1)/2) dt. The pipeline assumes samples from t = 0, so
@@ -238,24 +251,29 @@ pub fn finish(raw: &LaneRaw, batch: &Batch, i: usize) -> Outcome {
         let offset = 0.5 * (every as f64 - 1.0) * dt;
         let t0 = batch.n0[i] as f64 * dt - offset;
         let t1 = batch.n1[i] as f64 * dt - offset;
-        safety_objective(&raw.sum_y, dt * every as f64, speed, t0, t1, &batch.safety)
+        let rec = &bufs.records[batch.rec_offset[i]..batch.rec_offset[i + 1]];
+        safety_objective(rec, dt * every as f64, speed, t0, t1, &batch.safety)
     } else {
         nan
     };
+    let status = if ok {
+        Status::Ok
+    } else {
+        let limit = batch.model_field(ModelField::derail_overlap, i);
+        Status::Failed {
+            reason: code.message(bufs.fail_value[i], limit),
+            time: bufs.fail_step[i] as f64 * dt,
+        }
+    };
     Outcome {
-        wear: if ok { (raw.wear_sq / nwin).sqrt() } else { nan },
-        comfort: if ok { (raw.accel_sq / nwin).sqrt() } else { nan },
+        wear: if ok { (bufs.get(sf::WEAR_SQ, i) / nwin).sqrt() } else { nan },
+        comfort: if ok { (bufs.get(sf::ACCEL_SQ, i) / nwin).sqrt() } else { nan },
         safety: safety_value,
         safety_limit: batch.safety_limit[i],
-        status: raw.status.clone(),
-        max_lateral_displacement: raw.max_abs_y,
-        flange_contact_fraction: raw.flange_steps / nwin,
-        peak_flange_force: raw.peak_flange,
-        steps: raw.steps,
+        status,
+        max_lateral_displacement: bufs.get(sf::MAX_ABS_Y, i),
+        flange_contact_fraction: bufs.get(sf::FLANGE_STEPS, i) / nwin,
+        peak_flange_force: bufs.get(sf::PEAK_FLANGE, i),
+        steps: if ok { batch.n_end[i] } else { bufs.fail_step[i] },
     }
-}
-
-/// Position of the speed in the SoA model buffer.
-fn speed_field() -> usize {
-    crate::dynamics::ModelScalars::FIELDS.iter().position(|f| *f == "speed").expect("speed field")
 }

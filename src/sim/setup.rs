@@ -20,6 +20,8 @@ pub enum SimError {
     Empty,
     #[error("candidates of one batch must share `{field}` (lockstep): {a} vs {b}")]
     Mismatch { field: &'static str, a: String, b: String },
+    #[error("backend: {0}")]
+    Backend(String),
 }
 
 /// One run to evaluate: its own parameters, scenario, dampers, speed and track realisation.
@@ -74,6 +76,16 @@ impl Candidate {
             .into());
         }
         Ok(())
+    }
+
+    /// RK4 steps the run takes: to the end of the window plus the filter tail (the
+    /// `LaneSetup` formula).
+    pub fn steps(&self) -> u64 {
+        let p = &self.params;
+        let dt = p.integration.dt;
+        let n0 = (p.track.run_in / self.speed / dt).round() as u64;
+        let n1 = (((p.track.run_in + p.track.length) / self.speed / dt).round() as u64).max(n0 + 1);
+        n1 + (crate::sim::tail_time(p) / dt).ceil() as u64
     }
 
     /// Track length the run needs: run-in + evaluated length + the filter tail

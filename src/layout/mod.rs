@@ -1,0 +1,395 @@
+//! The batch layout shared by every backend: the structure-of-arrays inputs ([`Batch`]),
+//! the per-lane run state stored between step blocks, and the kernel's plain-array
+//! outputs ([`RunBuffers`]). It sits below both the step loop (`crate::sim`) and the
+//! evaluator (`crate::batch`), so neither imports the other's internals.
+//!
+//! Field indices are generated from one list each (`model_fields!` in
+//! `crate::dynamics::model` for the model constants, [`state`] here for the lane state);
+//! [`wgsl_constants`] prints the same indices for the shaders, so the two cannot drift.
+
+pub mod tables;
+
+use crate::contact::fastsim::Grid;
+use crate::dynamics::model::{ModelField, MODEL_FIELDS};
+use crate::dynamics::{ModelScalars, State, PHI, Z};
+use crate::objectives::signal::SafetySettings;
+use crate::track::TrackRealisation;
+pub use tables::{hermite_sample, TableDesc, TrackTables, TABLES_PER_TRACK};
+
+/// Host-side description of one lane before it is written into a [`Batch`].
+#[derive(Clone, Debug)]
+pub struct LaneSetup {
+    pub model: ModelScalars,
+    /// Realisation index into [`Batch::tables`].
+    pub track: usize,
+    /// Evaluation window [n0, n1) and the last step + 1 (the run continues past the window
+    /// by a tail so the zero-phase shift-force filter has no edge effect inside it).
+    pub n0: u64,
+    pub n1: u64,
+    pub n_end: u64,
+    pub initial: State<f64>,
+    pub safety_limit: f64,
+}
+
+impl LaneSetup {
+    /// Window from run-in and evaluated length (m) at the lane's speed; the initial state
+    /// at static equilibrium on the rails' actual heights.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: ModelScalars,
+        track: &TrackRealisation,
+        track_index: usize,
+        run_in: f64,
+        length: f64,
+        dt: f64,
+        tail: f64,
+        safety_limit: f64,
+    ) -> Self {
+        let n0 = (run_in / model.speed / dt).round() as u64;
+        let n1 = (((run_in + length) / model.speed / dt).round() as u64).max(n0 + 1);
+        let (zl, _) = track.z[0].eval(0.0);
+        let (zr, _) = track.z[1].eval(0.0);
+        let mut initial = State::<f64>::zero();
+        initial.q[Z] = 0.5 * (zl + zr);
+        initial.q[PHI] = (zl - zr) / (2.0 * model.a0);
+        LaneSetup { model, track: track_index, n0, n1, n_end: n1 + (tail / dt).ceil() as u64, initial, safety_limit }
+    }
+}
+
+/// N candidates in structure-of-arrays form, lanes sorted by run length.
+///
+/// Memory layout (every per-lane `Vec` has `padded` entries, `padded` a multiple of
+/// `width`; lane i is the i-th lane in *sorted* order, `order[i]` its input index):
+/// - `model[k * padded + i]`: model constant k (`ModelField` order) of lane i;
+/// - `initial[c * padded + i]`: initial state component c, c = 0..5 the positions
+///   (x, y, z, ψ, φ), c = 5..10 their rates;
+/// - `n0[i]`, `n1[i]`, `n_end[i]`: window and end in steps;
+/// - `track[i]`: realisation index r into `tables` (its tables are 3r, 3r+1, 3r+2);
+/// - `rec_offset[i] .. rec_offset[i + 1]`: lane i's shift-force records in
+///   [`RunBuffers::records`] (`n_end[i] / record_every` block means);
+/// - lanes `len..padded` are padding: copies of the last lane, masked out of results.
+///
+/// Lanes are sorted by `n_end`, longest first (stable), so that the lanes of a chunk
+/// [c·width, (c+1)·width) finish together; results go back to input order through `order`.
+#[derive(Clone, Debug)]
+pub struct Batch {
+    pub len: usize,
+    pub padded: usize,
+    pub width: usize,
+    pub model: Vec<f64>,
+    pub initial: Vec<f64>,
+    pub n0: Vec<u64>,
+    pub n1: Vec<u64>,
+    pub n_end: Vec<u64>,
+    pub track: Vec<u32>,
+    pub safety_limit: Vec<f64>,
+    pub rec_offset: Vec<usize>,
+    pub tables: TrackTables,
+    pub dt: f64,
+    pub record_every: u64,
+    pub grid: Grid,
+    pub safety: SafetySettings,
+    /// `order[i]`: input index of (sorted) lane i, for i < len.
+    pub order: Vec<usize>,
+}
+
+impl Batch {
+    /// Lays `lanes` out for lane width `width`: sorted by run length, padded with copies
+    /// of the last (shortest) lane.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        lanes: &[LaneSetup],
+        tables: TrackTables,
+        width: usize,
+        dt: f64,
+        record_every: u64,
+        grid: Grid,
+        safety: SafetySettings,
+    ) -> Batch {
+        assert!(!lanes.is_empty(), "a batch needs at least one lane");
+        assert!(width >= 1 && record_every >= 1);
+        let len = lanes.len();
+        let padded = len.div_ceil(width) * width;
+        let mut order: Vec<usize> = (0..len).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse(lanes[i].n_end));
+        let lane = |i: usize| &lanes[order[i.min(len - 1)]];
+        let mut model = vec![0.0; MODEL_FIELDS * padded];
+        let mut initial = vec![0.0; 10 * padded];
+        for i in 0..padded {
+            let l = lane(i);
+            l.model.write_soa(&mut model, padded, i);
+            for c in 0..5 {
+                initial[c * padded + i] = l.initial.q[c];
+                initial[(5 + c) * padded + i] = l.initial.v[c];
+            }
+        }
+        let n_end: Vec<u64> = (0..padded).map(|i| lane(i).n_end).collect();
+        let mut rec_offset = Vec::with_capacity(padded + 1);
+        let mut off = 0usize;
+        for &n in &n_end {
+            rec_offset.push(off);
+            off += (n / record_every) as usize;
+        }
+        rec_offset.push(off);
+        Batch {
+            len,
+            padded,
+            width,
+            model,
+            initial,
+            n0: (0..padded).map(|i| lane(i).n0).collect(),
+            n1: (0..padded).map(|i| lane(i).n1).collect(),
+            n_end,
+            track: (0..padded).map(|i| lane(i).track as u32).collect(),
+            safety_limit: (0..padded).map(|i| lane(i).safety_limit).collect(),
+            rec_offset,
+            tables,
+            dt,
+            record_every,
+            grid,
+            safety,
+            order,
+        }
+    }
+
+    pub fn chunks(&self) -> usize {
+        self.padded / self.width
+    }
+
+    /// Model constant `f` of lane i.
+    #[inline(always)]
+    pub fn model_field(&self, f: ModelField, i: usize) -> f64 {
+        self.model[f as usize * self.padded + i]
+    }
+
+    /// Candidate-steps of the real (unpadded) lanes: the work of the batch.
+    pub fn total_steps(&self) -> u64 {
+        self.n_end[..self.len].iter().sum()
+    }
+}
+
+/// The lane state kept between step blocks, one f64 per field and lane (f32 lanes round
+/// trip through f64 exactly, so a resumed run gives the bits of an uninterrupted one).
+pub mod state {
+    /// Positions q[c] at `Q + c`, rates v[c] at `V + c`, c = 0..5 (x, y, z, ψ, φ).
+    pub const Q: usize = 0;
+    pub const V: usize = 5;
+    /// Objective sums (Kahan sums with their compensations) and extrema over the window.
+    pub const WEAR_SQ: usize = 10;
+    pub const WEAR_C: usize = 11;
+    pub const ACCEL_SQ: usize = 12;
+    pub const ACCEL_C: usize = 13;
+    pub const MAX_ABS_Y: usize = 14;
+    pub const FLANGE_STEPS: usize = 15;
+    pub const PEAK_FLANGE: usize = 16;
+    /// ΣY summed over the current record block.
+    pub const SY_BLOCK: usize = 17;
+    /// Number of state fields.
+    pub const FIELDS: usize = 18;
+    /// Names in index order (for the WGSL mirror).
+    pub const NAMES: [&str; FIELDS] = [
+        "q_x",
+        "q_y",
+        "q_z",
+        "q_psi",
+        "q_phi",
+        "v_x",
+        "v_y",
+        "v_z",
+        "v_psi",
+        "v_phi",
+        "wear_sq",
+        "wear_c",
+        "accel_sq",
+        "accel_c",
+        "max_abs_y",
+        "flange_steps",
+        "peak_flange",
+        "sy_block",
+    ];
+}
+
+/// How a lane failed (the kernel writes the integer; the host writes the message).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum FailCode {
+    Ok = 0,
+    /// Non-finite state component x, y, z, ψ, φ (codes 1..=5).
+    NonFiniteX = 1,
+    NonFiniteY = 2,
+    NonFiniteZ = 3,
+    NonFinitePsi = 4,
+    NonFinitePhi = 5,
+    /// Flange overlap beyond the derailment limit, left or right wheel (value: the overlap, m).
+    DerailedLeft = 6,
+    DerailedRight = 7,
+}
+
+impl FailCode {
+    pub fn from_u32(c: u32) -> FailCode {
+        match c {
+            0 => FailCode::Ok,
+            1 => FailCode::NonFiniteX,
+            2 => FailCode::NonFiniteY,
+            3 => FailCode::NonFiniteZ,
+            4 => FailCode::NonFinitePsi,
+            5 => FailCode::NonFinitePhi,
+            6 => FailCode::DerailedLeft,
+            _ => FailCode::DerailedRight,
+        }
+    }
+
+    /// The message a user reads; `value` is the failing value, `limit` the lane's
+    /// derailment overlap (m).
+    pub fn message(self, value: f64, limit: f64) -> String {
+        let names = ["x", "y", "z", "psi", "phi"];
+        match self {
+            FailCode::Ok => "ok".into(),
+            FailCode::DerailedLeft | FailCode::DerailedRight => {
+                let side = if self == FailCode::DerailedLeft { "left" } else { "right" };
+                format!(
+                    "derailed: {side} flange overlap {:.1} mm beyond the gap exceeds the {:.1} mm limit",
+                    value * 1e3,
+                    limit * 1e3
+                )
+            }
+            c => format!("diverged: non-finite {} (state blew up; try a smaller dt)", names[c as usize - 1]),
+        }
+    }
+}
+
+/// The mutable side of a run: lane state between step blocks and the kernel's outputs,
+/// all plain arrays in sorted-lane order.
+///
+/// - `state[(c · FIELDS + k) · width + l]`: state field k of lane l of chunk c (chunk-major,
+///   so each chunk's state is one contiguous slice; with one chunk this is field-major);
+/// - `fail_code[i]` ([`FailCode`] as u32), `fail_value[i]`, `fail_step[i]`;
+/// - `records[rec_offset[i] ..]`: lane i's shift-force block means, written by index.
+#[derive(Clone, Debug)]
+pub struct RunBuffers {
+    pub width: usize,
+    pub state: Vec<f64>,
+    pub fail_code: Vec<u32>,
+    pub fail_value: Vec<f64>,
+    pub fail_step: Vec<u64>,
+    pub records: Vec<f64>,
+}
+
+/// One chunk's view of [`RunBuffers`].
+pub struct ChunkBuffers<'a> {
+    pub state: &'a mut [f64],
+    pub fail_code: &'a mut [u32],
+    pub fail_value: &'a mut [f64],
+    pub fail_step: &'a mut [u64],
+    /// Records of the chunk's lanes; lane i's start at `batch.rec_offset[i] - rec_base`.
+    pub records: &'a mut [f64],
+    pub rec_base: usize,
+}
+
+impl RunBuffers {
+    /// The state at t = 0 (initial conditions, zero sums) of every lane of `batch`.
+    pub fn new(batch: &Batch) -> RunBuffers {
+        let (w, pad) = (batch.width, batch.padded);
+        let mut st = vec![0.0; state::FIELDS * pad];
+        for i in 0..pad {
+            let (c, l) = (i / w, i % w);
+            for k in 0..10 {
+                st[(c * state::FIELDS + state::Q + k) * w + l] = batch.initial[k * pad + i];
+            }
+        }
+        RunBuffers {
+            width: w,
+            state: st,
+            fail_code: vec![0; pad],
+            fail_value: vec![0.0; pad],
+            fail_step: vec![0; pad],
+            records: vec![0.0; batch.rec_offset[pad]],
+        }
+    }
+
+    /// State field k of (sorted) lane i.
+    pub fn get(&self, k: usize, i: usize) -> f64 {
+        let (c, l) = (i / self.width, i % self.width);
+        self.state[(c * state::FIELDS + k) * self.width + l]
+    }
+
+    /// Disjoint per-chunk views, in chunk order.
+    pub fn chunks_mut<'a>(&'a mut self, batch: &Batch) -> Vec<ChunkBuffers<'a>> {
+        let w = batch.width;
+        let mut out = Vec::with_capacity(batch.chunks());
+        let (mut st, mut fc, mut fv, mut fs, mut rec) = (
+            &mut self.state[..],
+            &mut self.fail_code[..],
+            &mut self.fail_value[..],
+            &mut self.fail_step[..],
+            &mut self.records[..],
+        );
+        for c in 0..batch.chunks() {
+            let rec_base = batch.rec_offset[c * w];
+            let rec_len = batch.rec_offset[(c + 1) * w] - rec_base;
+            let (a, st_rest) = std::mem::take(&mut st).split_at_mut(state::FIELDS * w);
+            let (b, fc_rest) = std::mem::take(&mut fc).split_at_mut(w);
+            let (d, fv_rest) = std::mem::take(&mut fv).split_at_mut(w);
+            let (e, fs_rest) = std::mem::take(&mut fs).split_at_mut(w);
+            let (f, rec_rest) = std::mem::take(&mut rec).split_at_mut(rec_len);
+            out.push(ChunkBuffers {
+                state: a,
+                fail_code: b,
+                fail_value: d,
+                fail_step: e,
+                records: f,
+                rec_base,
+            });
+            st = st_rest;
+            fc = fc_rest;
+            fv = fv_rest;
+            fs = fs_rest;
+            rec = rec_rest;
+        }
+        out
+    }
+}
+
+/// WGSL declarations of every generated index: model fields (`MF_<NAME>`), state fields
+/// (`SF_<NAME>`), their counts and the fail codes, for prepending to the shaders.
+pub fn wgsl_constants() -> String {
+    use std::fmt::Write;
+    let mut s = String::from("// Generated by bogieopt::layout::wgsl_constants(); do not edit.\n");
+    for (k, name) in ModelScalars::FIELDS.iter().enumerate() {
+        let _ = writeln!(s, "const MF_{}: u32 = {k}u;", name.to_uppercase());
+    }
+    let _ = writeln!(s, "const MODEL_FIELDS: u32 = {MODEL_FIELDS}u;");
+    for (k, name) in state::NAMES.iter().enumerate() {
+        let _ = writeln!(s, "const SF_{}: u32 = {k}u;", name.to_uppercase());
+    }
+    let _ = writeln!(s, "const STATE_FIELDS: u32 = {}u;", state::FIELDS);
+    for (name, code) in [
+        ("OK", FailCode::Ok),
+        ("NONFINITE_X", FailCode::NonFiniteX),
+        ("DERAILED_LEFT", FailCode::DerailedLeft),
+        ("DERAILED_RIGHT", FailCode::DerailedRight),
+    ] {
+        let _ = writeln!(s, "const FAIL_{name}: u32 = {}u;", code as u32);
+    }
+    let _ = writeln!(s, "const TABLES_PER_TRACK: u32 = {TABLES_PER_TRACK}u;");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generated_indices_follow_the_field_lists() {
+        assert_eq!(ModelField::speed as usize, ModelScalars::FIELDS.iter().position(|f| *f == "speed").unwrap());
+        assert_eq!(ModelField::derail_overlap as usize, MODEL_FIELDS - 1);
+        assert_eq!(state::NAMES[state::SY_BLOCK], "sy_block");
+        assert_eq!(state::NAMES[state::V + 4], "v_phi");
+        let w = wgsl_constants();
+        assert!(w.contains(&format!("const MF_SPEED: u32 = {}u;", ModelField::speed as usize)), "{w}");
+        assert!(w.contains("const SF_SY_BLOCK: u32 = 17u;"));
+        for c in 0..8 {
+            assert_eq!(FailCode::from_u32(c) as u32, c);
+        }
+    }
+}

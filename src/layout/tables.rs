@@ -1,0 +1,138 @@
+//! Flat track tables: every Hermite table of a batch in one node array, addressed by
+//! per-table descriptors. This is the layout a GPU storage buffer takes as-is, and one
+//! generic function, [`hermite_sample`], samples it for every backend.
+
+use crate::track::hermite::HermiteTable;
+use crate::track::TrackRealisation;
+
+/// Tables per track realisation: left rail z, right rail z, lateral alignment y.
+pub const TABLES_PER_TRACK: usize = 3;
+
+/// Where one table lives in [`TrackTables::nodes`] and its grid.
+///
+/// Node k (0 ≤ k < `len`) has its value at `nodes[2 (offset + k)]` and its slope d/ds at
+/// `nodes[2 (offset + k) + 1]`; the node sits at arc length `s0 + k h` (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableDesc {
+    pub offset: usize,
+    pub len: usize,
+    pub s0: f64,
+    pub h: f64,
+}
+
+/// All the tables of a batch. Realisation r owns tables `3r` (z left), `3r + 1`
+/// (z right) and `3r + 2` (y).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackTables {
+    /// Interleaved (value, slope) pairs of every table.
+    pub nodes: Vec<f64>,
+    pub tables: Vec<TableDesc>,
+}
+
+impl TrackTables {
+    /// Appends one realisation's three tables; returns its realisation index.
+    pub fn push(&mut self, t: &TrackRealisation) -> usize {
+        let r = self.tables.len() / TABLES_PER_TRACK;
+        for table in [&t.z[0], &t.z[1], &t.y] {
+            self.push_table(table);
+        }
+        r
+    }
+
+    fn push_table(&mut self, t: &HermiteTable) {
+        let offset = self.nodes.len() / 2;
+        self.nodes.reserve(2 * t.len());
+        for (v, d) in t.value.iter().zip(&t.slope) {
+            self.nodes.push(*v);
+            self.nodes.push(*d);
+        }
+        self.tables.push(TableDesc { offset, len: t.len(), s0: t.s0, h: t.h });
+    }
+
+    /// The tables of these realisations, in order.
+    pub fn from_realisations<'a>(ts: impl IntoIterator<Item = &'a TrackRealisation>) -> TrackTables {
+        let mut out = TrackTables::default();
+        for t in ts {
+            out.push(t);
+        }
+        out
+    }
+
+    /// Number of realisations held.
+    pub fn realisations(&self) -> usize {
+        self.tables.len() / TABLES_PER_TRACK
+    }
+
+    /// Value and slope of table `table` at arc length `s`.
+    #[inline(always)]
+    pub fn sample(&self, table: usize, s: f64) -> (f64, f64) {
+        hermite_sample(&self.nodes, &self.tables[table], s)
+    }
+}
+
+/// Value and derivative d/ds at arc length `s` (m) of the table `d` in `nodes`.
+///
+/// The same arithmetic, operation for operation, as [`HermiteTable::eval`] (whose
+/// documentation gives the clamping and NaN rules), so flat and nested tables give the
+/// same bits; `kernels/track.wgsl` mirrors it.
+#[inline(always)]
+pub fn hermite_sample(nodes: &[f64], d: &TableDesc, s: f64) -> (f64, f64) {
+    let last = (d.len - 1) as f64;
+    let t = (s - d.s0) / d.h;
+    let inside = ((t >= 0.0) & (t <= last)) as u8 as f64;
+    let tc = t.max(0.0).min(last);
+    let fi = tc.floor().min(last - 1.0);
+    let i = 2 * (d.offset + fi as usize);
+    let u = tc - fi;
+
+    let p0 = nodes[i];
+    let m0 = nodes[i + 1] * d.h;
+    let p1 = nodes[i + 2];
+    let m1 = nodes[i + 3] * d.h;
+
+    let u2 = u * u;
+    let u3 = u2 * u;
+    let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+    let h10 = u3 - 2.0 * u2 + u;
+    let h01 = 3.0 * u2 - 2.0 * u3;
+    let h11 = u3 - u2;
+    let value = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1;
+
+    let d00 = 6.0 * u2 - 6.0 * u;
+    let d10 = 3.0 * u2 - 4.0 * u + 1.0;
+    let d01 = 6.0 * u - 6.0 * u2;
+    let d11 = 3.0 * u2 - 2.0 * u;
+    let slope = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / d.h;
+
+    #[allow(clippy::eq_op)] // s − s: the branch-free finiteness probe of HermiteTable::eval
+    let poison = s - s;
+    (value + poison, slope * inside + poison)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+
+    /// Flat sampling is bit for bit the nested table's `eval`, on the grid, between nodes,
+    /// outside and at non-finite s, for every table of a real realisation.
+    #[test]
+    fn flat_equals_nested_bit_for_bit() {
+        let mut p = Params::defaults();
+        p.track.lateral_amplitude = 1e-3;
+        let a = TrackRealisation::build(&p.track, 3, 1, 150.0).unwrap();
+        let b = TrackRealisation::build(&p.track, 4, 0, 90.0).unwrap();
+        let flat = TrackTables::from_realisations([&a, &b]);
+        assert_eq!(flat.realisations(), 2);
+        for (r, t) in [&a, &b].iter().enumerate() {
+            for (j, nested) in [&t.z[0], &t.z[1], &t.y].iter().enumerate() {
+                for k in 0..3000 {
+                    let s = -5.0 + k as f64 * 0.0537;
+                    assert_eq!(flat.sample(3 * r + j, s), nested.eval(s), "table {r}.{j} at {s}");
+                }
+                let (v, d) = flat.sample(3 * r + j, f64::NAN);
+                assert!(v.is_nan() && d.is_nan());
+            }
+        }
+    }
+}
