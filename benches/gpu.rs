@@ -7,7 +7,8 @@
 //! keeps to batches of 64 and 256 and short measurements.
 
 use bogieopt::batch::gpu::{GpuContext, GpuRunner, Mapping, Precision};
-use bogieopt::batch::{run_batch, Backend, Batch};
+use bogieopt::batch::build::{build_batch, DEFAULT_TRACK_CACHE_BYTES};
+use bogieopt::batch::{Backend, Evaluator, TrackCache};
 use bogieopt::params::Params;
 use bogieopt::sim::Candidate;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -59,16 +60,19 @@ fn bench_gpu(c: &mut Criterion) {
     if r.ctx.has_f64 {
         precisions.push(Precision::F64);
     }
+    let mut cache = TrackCache::new(DEFAULT_TRACK_CACHE_BYTES);
+    let mut cpu = Evaluator::new(Backend::Simd, None).unwrap();
     for &n in sizes {
         let cands = candidates(n);
-        let batch = Batch::from_candidates(&cands, Backend::Scalar).unwrap();
-        let steps: u64 = (0..batch.len).map(|i| batch.n_end[i]).sum();
-        g.throughput(Throughput::Elements(steps));
+        let lane_batch = build_batch(&cands, Mapping::Lane.lanes_per_group(), &mut cache).unwrap();
+        let strip_batch = build_batch(&cands, Mapping::Strips.lanes_per_group(), &mut cache).unwrap();
+        g.throughput(Throughput::Elements(lane_batch.total_steps()));
         // Both candidate-to-invocation mappings in f32 (the better one is the default,
         // `Mapping::Lane`, on every device measured so far), f64 with the default mapping.
         for (p, map) in precisions.iter().map(|&p| (p, Mapping::Lane)).chain([(Precision::F32, Mapping::Strips)]) {
             r.mapping = map;
-            g.bench_with_input(BenchmarkId::new(format!("gpu-{}-{}", p.name(), map.name()), n), &batch, |bch, b| {
+            let batch = if map == Mapping::Lane { &lane_batch } else { &strip_batch };
+            g.bench_with_input(BenchmarkId::new(format!("gpu-{}-{}", p.name(), map.name()), n), batch, |bch, b| {
                 bch.iter(|| r.run(b, p, None).unwrap())
             });
         }
@@ -76,9 +80,8 @@ fn bench_gpu(c: &mut Criterion) {
         // The CPU figure beside it (its throughput no longer grows past a few chunks per
         // thread, so the largest batches are skipped to keep the run short).
         if n <= 4096 {
-            let simd = Batch::from_candidates(&cands, Backend::Simd).unwrap();
-            g.bench_with_input(BenchmarkId::new("cpu-simd-f64", n), &simd, |bch, b| {
-                bch.iter(|| run_batch(b, Backend::Simd, None, None))
+            g.bench_with_input(BenchmarkId::new("cpu-simd-f64", n), &cands, |bch, c| {
+                bch.iter(|| cpu.evaluate(c, None).unwrap())
             });
         }
     }
@@ -97,7 +100,7 @@ fn bench_gpu(c: &mut Criterion) {
         p.track.length = 0.5;
         cand.params = Arc::new(p);
     }
-    let batch = Batch::from_candidates(&short, Backend::Scalar).unwrap();
+    let batch = build_batch(&short, Mapping::Lane.lanes_per_group(), &mut cache).unwrap();
     type Phase = fn(&bogieopt::batch::gpu::runner::RunStats) -> Duration;
     let phases: [(&str, Phase); 3] = [
         ("upload", |s| s.upload),

@@ -44,16 +44,16 @@ fn axpy(st: State, h: real, d: State) -> State {
     return r;
 }
 
-// State::finite, returning 0 when every component is finite, else 1 + the index of the
-// first non-finite coordinate (x, y, z, ψ, φ; position or rate), as `failure_reason` names it.
+// State::finite, returning FAIL_OK when every component is finite, else the FailCode of
+// the first non-finite coordinate (x, y, z, ψ, φ; position or rate), as `failure_reason` names it.
 fn first_non_finite(st: State) -> u32 {
     var s = st;
     for (var i = 0u; i < 5u; i++) {
         if !is_finite(s.q[i]) || !is_finite(s.v[i]) {
-            return i + 1u;
+            return FAIL_NONFINITE_X + i;
         }
     }
-    return 0u;
+    return FAIL_OK;
 }
 
 // `lid`: the invocation's index in its workgroup, for the strip-parallel mapping.

@@ -3,14 +3,14 @@
 // lane state, accumulators and ΣY block sum kept in `state` between dispatches.
 //
 // Buffer layout (rows of `padded` lanes, row constants generated in the prelude):
-//   model[F_* * padded + i]   ModelScalars fields, real
+//   model[MF_* * padded + i]  ModelScalars fields, real
 //   consts                    [dt, dt/6, then (s0, h) per track table], real
 //   nodes                     Hermite tables, (value, slope) per node, real
 //   lanes[L_* * padded + i]   n0, n1, n_end (steps) and the realisation index, u32
 //   tables                    (offset, len) per track table, u32
 //   state[S_* * padded + i]   q, v, accumulators, fail value, Kahan terms, ΣY block, real
-//   status[T_* * padded + i]  fail code (0 ok, 1..=5 non-finite x/y/z/ψ/φ, 6/7 derailed
-//                             left/right) and fail step, u32
+//   status[T_* * padded + i]  fail code (`layout::FailCode`: 0 ok, 1..=5 non-finite
+//                             x/y/z/ψ/φ, 6/7 derailed left/right) and fail step, u32
 //   record[j * padded + i]    ΣY block sums (not yet divided by record_every) of the
 //                             dispatch's record blocks j = 0 .. n_count / record_every
 
@@ -70,7 +70,7 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
 
     for (var j = 0u; j < params.n_count; j++) {
         let n = params.n_start + j;
-        let running = (n < n_end) & (fail_code == 0u);
+        let running = (n < n_end) & (fail_code == FAIL_OK);
         let t = real(n) * dt;
         let stepped = rk4_step(m, st, dt, sixth, realisation, speed, t, lid);
         if running {
@@ -84,7 +84,7 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
             let limit = m.raw.derail_overlap;
             let bad_component = first_non_finite(stepped.next);
             if (ov0 > limit) | (ov1 > limit) | (bad_component != 0u) {
-                fail_code = select(select(bad_component, 7u, ov1 > limit), 6u, ov0 > limit);
+                fail_code = select(select(bad_component, FAIL_DERAILED_RIGHT, ov1 > limit), FAIL_DERAILED_LEFT, ov0 > limit);
                 fail_value = select(select(real(0.0), ov1, ov1 > limit), ov0, ov0 > limit);
                 fail_step = n;
             } else {

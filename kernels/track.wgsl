@@ -1,4 +1,5 @@
-// Mirror of src/track/hermite.rs (`HermiteTable::eval`) over flat tables: table d has
+// Mirror of `hermite_sample` in src/layout/tables.rs (= `HermiteTable::eval`) over the flat
+// tables: table d has
 // (offset, len) at tables[2d], tables[2d + 1] and (s0, h) at consts[C_TABLES + 2d], +1;
 // node k stores the value at nodes[2 (offset + k)] and the slope at nodes[2 (offset + k) + 1].
 // Realisation r owns tables 3r (left rail z), 3r + 1 (right rail z), 3r + 2 (alignment y).
@@ -50,8 +51,8 @@ fn hermite_sample(d: u32, s: real) -> HermiteValue {
 // s = V t + x, from realisation `r`.
 fn sample_track(r: u32, speed: real, t: real, x: real) -> TrackSample {
     let s = speed * t + x;
-    let zl = hermite_sample(3u * r, s);
-    let zr = hermite_sample(3u * r + 1u, s);
-    let y = hermite_sample(3u * r + 2u, s);
+    let zl = hermite_sample(TABLES_PER_TRACK * r, s);
+    let zr = hermite_sample(TABLES_PER_TRACK * r + 1u, s);
+    let y = hermite_sample(TABLES_PER_TRACK * r + 2u, s);
     return TrackSample(array<real, 2>(zl.v, zr.v), array<real, 2>(zl.dv, zr.dv), y.v, y.dv);
 }

@@ -4,7 +4,8 @@
 #![cfg(feature = "gpu")]
 
 use bogieopt::batch::gpu::{self, GpuContext, GpuRunner, Precision};
-use bogieopt::batch::{evaluate, Backend};
+use bogieopt::batch::build::DEFAULT_TRACK_CACHE_BYTES;
+use bogieopt::batch::{evaluate, Backend, TrackCache};
 use bogieopt::params::{Geometry, Params};
 use bogieopt::sim::{Candidate, Outcome};
 use std::sync::Arc;
@@ -27,6 +28,10 @@ fn runner() -> Option<GpuRunner> {
 /// 12 candidates (the GPU pads to 64 lanes, the CPU SIMD layouts to 16): the five
 /// scenarios at several speeds, dampers and seeds, in both contact geometries, and one
 /// flange-less P5 lane that leaves the rails in its curve and must fail alone.
+fn cache() -> TrackCache {
+    TrackCache::new(DEFAULT_TRACK_CACHE_BYTES)
+}
+
 fn mixed_batch() -> Vec<Candidate> {
     let mut p = Params::defaults();
     p.track.run_in = 20.0;
@@ -95,7 +100,7 @@ fn gpu_f32_matches_the_f64_reference_within_1e3_and_fails_only_the_derailing_lan
     let cands = mixed_batch();
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
     let twin = evaluate(&cands, Backend::SimdF32, Some(2), None).unwrap();
-    let got = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    let got = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
     let failed: Vec<usize> = got.iter().enumerate().filter(|(_, o)| !o.status.is_ok()).map(|(i, _)| i).collect();
     assert_eq!(failed, vec![4], "{:?}", got.iter().map(|o| o.status.label()).collect::<Vec<_>>());
     assert!(got[4].status.label().contains("derailed"), "{}", got[4].status.label());
@@ -110,13 +115,13 @@ fn gpu_f64_matches_the_scalar_reference_within_1e9() {
     let Some(mut r) = runner() else { return };
     if !r.ctx.has_f64 {
         eprintln!("skipping: {} has no SHADER_F64", r.ctx.info.name);
-        let err = gpu::evaluate(&mut r, &mixed_batch()[..1], Precision::F64).unwrap_err();
+        let err = gpu::evaluate(&mut r, &mut cache(), &mixed_batch()[..1], Precision::F64).unwrap_err();
         assert!(err.to_string().contains("SHADER_F64"), "{err}");
         return;
     }
     let cands = mixed_batch();
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
-    let got = gpu::evaluate(&mut r, &cands, Precision::F64).unwrap();
+    let got = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F64).unwrap();
     for (a, b) in reference.iter().zip(&got) {
         assert_eq!(a.status, b.status);
     }
@@ -127,20 +132,20 @@ fn gpu_f64_matches_the_scalar_reference_within_1e9() {
 fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
     let Some(mut r) = runner() else { return };
     let cands = mixed_batch();
-    let all = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    let all = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
     for i in [0usize, 5, 11] {
-        let alone = gpu::evaluate(&mut r, &cands[i..i + 1], Precision::F32).unwrap();
+        let alone = gpu::evaluate(&mut r, &mut cache(), &cands[i..i + 1], Precision::F32).unwrap();
         assert_eq!(bits(&alone[0]), bits(&all[i]), "candidate {i} alone");
     }
     let mut rev = cands.clone();
     rev.reverse();
-    let back = gpu::evaluate(&mut r, &rev, Precision::F32).unwrap();
+    let back = gpu::evaluate(&mut r, &mut cache(), &rev, Precision::F32).unwrap();
     for (i, o) in back.iter().enumerate() {
         assert_eq!(bits(o), bits(&all[cands.len() - 1 - i]), "reversed position {i}");
     }
     // Resuming after every record block (K = record_every steps) changes nothing.
     r.fixed_blocks = Some(1);
-    let short = gpu::evaluate(&mut r, &cands[..3], Precision::F32).unwrap();
+    let short = gpu::evaluate(&mut r, &mut cache(), &cands[..3], Precision::F32).unwrap();
     for i in 0..3 {
         assert_eq!(bits(&short[i]), bits(&all[i]), "K = 1 block, candidate {i}");
     }
@@ -152,9 +157,9 @@ fn strip_parallel_mapping_gives_the_one_invocation_numbers() {
     // it reproduces the one-invocation mapping bit for bit.
     let Some(mut r) = runner() else { return };
     let cands: Vec<Candidate> = mixed_batch().into_iter().take(6).collect();
-    let lane = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    let lane = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
     r.mapping = gpu::Mapping::Strips;
-    let strips = gpu::evaluate(&mut r, &cands, Precision::F32).unwrap();
+    let strips = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
     for (i, (a, b)) in lane.iter().zip(&strips).enumerate() {
         assert_eq!(a.status, b.status, "candidate {i}");
         assert_eq!(bits(a), bits(b), "candidate {i}: lane {a:?}\nstrips {b:?}");

@@ -14,9 +14,7 @@
 //! record_every = 4 that is 2.3 KiB per candidate: 65 536 candidates on one shared
 //! realisation take about 150 MiB.
 
-use crate::batch::Batch;
-use crate::dynamics::model::MODEL_FIELDS;
-use crate::dynamics::ModelScalars;
+use crate::layout::Batch;
 
 /// Rows of the `state` buffer (reals): q (5), v (5), then the accumulators and the resume data.
 pub const S_Q: usize = 0;
@@ -51,11 +49,6 @@ pub const C_DT: usize = 0;
 pub const C_SIXTH: usize = 1;
 pub const C_TABLES: usize = 2;
 
-/// Fail codes written by the kernel.
-pub const FAIL_NONE: u32 = 0;
-pub const FAIL_DERAILED_LEFT: u32 = 6;
-pub const FAIL_DERAILED_RIGHT: u32 = 7;
-
 /// The uniform block of one dispatch (WGSL `struct StepParams` in kernels/step.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -70,9 +63,10 @@ pub struct StepParams {
     pub record_every: u32,
 }
 
-/// `const S_WEAR_SQ: u32 = 10u;` lines for the WGSL prelude.
+/// `const S_WEAR_SQ: u32 = 10u;` lines for the WGSL prelude: the device's own rows
+/// (model fields, fail codes and TABLES_PER_TRACK come from `crate::layout::wgsl_constants`).
 pub fn wgsl_constants() -> String {
-    let rows: [(&str, usize); 22] = [
+    let rows: [(&str, usize); 21] = [
         ("S_Q", S_Q),
         ("S_V", S_V),
         ("S_WEAR_SQ", S_WEAR_SQ),
@@ -94,7 +88,6 @@ pub fn wgsl_constants() -> String {
         ("C_DT", C_DT),
         ("C_SIXTH", C_SIXTH),
         ("C_TABLES", C_TABLES),
-        ("MODEL_FIELDS", MODEL_FIELDS),
     ];
     rows.iter().map(|(n, v)| format!("const {n}: u32 = {v}u;\n")).collect()
 }
@@ -118,46 +111,44 @@ pub struct HostBuffers {
 }
 
 impl HostBuffers {
-    /// Flattens `batch` (any lane width; its padding lanes are ignored) for the device.
-    /// Step counts must fit u32 (WGSL has no 64-bit integers): 2^32 steps is 25 days at 0.5 ms.
-    pub fn from_batch(batch: &Batch, lanes_per_group: usize) -> HostBuffers {
-        let len = batch.len;
-        let padded = len.div_ceil(lanes_per_group) * lanes_per_group;
-        let src = |i: usize| i.min(len - 1);
-        let mut model = vec![0.0; MODEL_FIELDS * padded];
+    /// Flattens `batch` (laid out by `crate::batch::build::build_batch` with width =
+    /// the mapping's candidates per workgroup, so its padding is the device's) for the
+    /// device. Step counts must fit u32 (WGSL has no 64-bit integers): 2^32 steps is 25
+    /// days at 0.5 ms.
+    pub fn from_batch(batch: &Batch) -> HostBuffers {
+        let (len, padded) = (batch.len, batch.padded);
         let mut state = vec![0.0; STATE_ROWS * padded];
         let mut lanes = vec![0u32; LANE_ROWS * padded];
         let step32 = |n: u64| u32::try_from(n).expect("step count beyond u32 on the GPU");
         for i in 0..padded {
-            let l = src(i);
-            for k in 0..MODEL_FIELDS {
-                model[k * padded + i] = batch.model[k * batch.padded + l];
-            }
             for c in 0..10 {
-                state[c * padded + i] = batch.initial[c * batch.padded + l];
+                state[c * padded + i] = batch.initial[c * padded + i];
             }
-            lanes[L_N0 * padded + i] = step32(batch.n0[l]);
-            lanes[L_N1 * padded + i] = step32(batch.n1[l]);
-            lanes[L_N_END * padded + i] = step32(batch.n_end[l]);
-            lanes[L_TRACK * padded + i] = batch.track[l] as u32;
+            lanes[L_N0 * padded + i] = step32(batch.n0[i]);
+            lanes[L_N1 * padded + i] = step32(batch.n1[i]);
+            lanes[L_N_END * padded + i] = step32(batch.n_end[i]);
+            lanes[L_TRACK * padded + i] = batch.track[i];
         }
         let mut consts = vec![batch.dt, batch.dt / 6.0];
-        let mut nodes = Vec::new();
-        let mut tables = Vec::new();
-        for tr in &batch.tracks {
-            for t in [&tr.z[0], &tr.z[1], &tr.y] {
-                tables.push((nodes.len() / 2) as u32);
-                tables.push(t.len() as u32);
-                consts.push(t.s0);
-                consts.push(t.h);
-                for (v, d) in t.value.iter().zip(&t.slope) {
-                    nodes.push(*v);
-                    nodes.push(*d);
-                }
-            }
+        let mut tables = Vec::with_capacity(2 * batch.tables.tables.len());
+        for d in &batch.tables.tables {
+            tables.push(d.offset as u32);
+            tables.push(d.len as u32);
+            consts.push(d.s0);
+            consts.push(d.h);
         }
-        let n_max = (0..len).map(|i| batch.n_end[i]).max().unwrap_or(0);
-        HostBuffers { padded, len, model, consts, nodes, lanes, tables, state, n_max }
+        let n_max = batch.n_end[..len].iter().copied().max().unwrap_or(0);
+        HostBuffers {
+            padded,
+            len,
+            model: batch.model.clone(),
+            consts,
+            nodes: batch.tables.nodes.clone(),
+            lanes,
+            tables,
+            state,
+            n_max,
+        }
     }
 
     /// Bytes of device memory for these arrays at `real_bytes` per real, with a record
@@ -167,9 +158,4 @@ impl HostBuffers {
             + 4 * (self.lanes.len() + self.tables.len() + STATUS_ROWS * self.padded)
             + real_bytes * record_blocks * self.padded
     }
-}
-
-/// Field index of the speed in the model rows.
-pub fn speed_field() -> usize {
-    ModelScalars::FIELDS.iter().position(|f| *f == "speed").expect("speed field")
 }

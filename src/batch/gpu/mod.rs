@@ -15,6 +15,9 @@ pub mod shaders;
 pub use context::{GpuContext, GpuError, Mapping, Precision};
 pub use runner::GpuRunner;
 
+use crate::batch::build::build_batch;
+use crate::batch::TrackCache;
+use crate::sim::run::finish;
 use crate::sim::{Candidate, Outcome, SimError};
 
 /// Whether tests must fail (not skip) without an adapter: `BOGIEOPT_REQUIRE_GPU=1` (CI).
@@ -31,8 +34,23 @@ pub enum GpuEvalError {
     Gpu(#[from] GpuError),
 }
 
-/// Evaluates `cands` on the runner's device; outcomes in input order.
-pub fn evaluate(runner: &mut GpuRunner, cands: &[Candidate], precision: Precision) -> Result<Vec<Outcome>, GpuEvalError> {
-    let batch = crate::batch::Batch::from_candidates(cands, crate::batch::Backend::Scalar)?;
-    Ok(runner.run(&batch, precision, None)?)
+/// Evaluates `cands` on the runner's device; outcomes in input order. What
+/// `Evaluator::evaluate` does for a CPU backend, with the runner in place of `cpu::run`:
+/// build the batch at the mapping's width, run, finish each lane on the host.
+pub fn evaluate(
+    runner: &mut GpuRunner,
+    cache: &mut TrackCache,
+    cands: &[Candidate],
+    precision: Precision,
+) -> Result<Vec<Outcome>, GpuEvalError> {
+    for c in cands {
+        c.validate()?;
+    }
+    let batch = build_batch(cands, runner.mapping.lanes_per_group(), cache)?;
+    let bufs = runner.run(&batch, precision, None)?;
+    let mut out: Vec<Option<Outcome>> = vec![None; batch.len];
+    for lane in 0..batch.len {
+        out[batch.order[lane]] = Some(finish(&bufs, &batch, lane));
+    }
+    Ok(out.into_iter().map(|o| o.expect("every lane evaluated")).collect())
 }

@@ -6,10 +6,7 @@
 use super::context::{GpuContext, GpuError, Mapping, Precision};
 use super::layout::{self, HostBuffers, StepParams};
 use super::shaders;
-use crate::batch::Batch;
-use crate::dynamics::ModelScalars;
-use crate::sim::run::{finish, LaneRaw};
-use crate::sim::{Outcome, Status};
+use crate::layout::{state as sf, Batch, RunBuffers};
 use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
 
@@ -184,19 +181,21 @@ impl GpuRunner {
         Ok(out)
     }
 
-    /// Integrates `batch` on the device at `precision`; outcomes in input order, as
-    /// `crate::batch::run_batch` returns them. `progress(steps_done, steps_total)` runs
-    /// between dispatches.
+    /// Integrates `batch` (width = the mapping's candidates per workgroup) on the device
+    /// at `precision` and returns what the CPU backends return: a [`RunBuffers`] holding
+    /// the objective sums, fail codes and shift-force records, for `sim::run::finish`.
+    /// `progress(steps_done, steps_total)` runs between dispatches.
     pub fn run(
         &mut self,
         batch: &Batch,
         precision: Precision,
         progress: Option<&dyn Fn(u64, u64)>,
-    ) -> Result<Vec<Outcome>, GpuError> {
+    ) -> Result<RunBuffers, GpuError> {
         // Pipeline compilation (once per precision, mapping and grid) is not upload time.
         let pi = self.pipeline(precision, batch)?;
         let t_up = Instant::now();
-        let hb = HostBuffers::from_batch(batch, self.mapping.lanes_per_group());
+        assert_eq!(batch.width, self.mapping.lanes_per_group(), "batch laid out for another mapping");
+        let hb = HostBuffers::from_batch(batch);
         let pipe = self.pipelines[pi].pipeline.clone();
         let depth =
             record_depth(hb.padded, real_bytes(precision), self.ctx.device.limits().max_storage_buffer_binding_size);
@@ -210,7 +209,7 @@ impl GpuRunner {
         let pad = hb.padded;
         let rb = real_bytes(precision);
         let groups = (pad / self.mapping.lanes_per_group()) as u32;
-        let mut blocks: Vec<Vec<f64>> = (0..hb.len).map(|i| Vec::with_capacity((batch.n_end[i] / every) as usize + 1)).collect();
+        let mut out = RunBuffers::new(batch);
         let inv = 1.0 / every as f64;
         // K starts small and adapts to TARGET_DISPATCH from the measured time per step.
         let mut k_blocks: usize = 4;
@@ -242,10 +241,11 @@ impl GpuRunner {
             let elapsed = t0.elapsed();
             stats.dispatches += 1;
             for j in 0..kb {
-                let close = n + (j as u64 + 1) * every - 1;
-                for (i, b) in blocks.iter_mut().enumerate() {
-                    if close < batch.n_end[i] {
-                        b.push(rec[j * pad + i] * inv);
+                let k = (n / every) as usize + j;
+                for i in 0..hb.len {
+                    let base = batch.rec_offset[i];
+                    if base + k < batch.rec_offset[i + 1] {
+                        out.records[base + k] = rec[j * pad + i] * inv;
                     }
                 }
             }
@@ -272,56 +272,23 @@ impl GpuRunner {
         stats.final_readback = t_fin.elapsed();
 
         let row = |k: usize, i: usize| res[(k - rows.start) * pad + i];
-        let derail_field = ModelScalars::FIELDS.iter().position(|f| *f == "derail_overlap").expect("field");
-        let mut sorted = Vec::with_capacity(hb.len);
-        for (i, mut sum_y) in blocks.into_iter().enumerate() {
-            let code = status[layout::T_FAIL_CODE * pad + i];
-            let fail_step = status[layout::T_FAIL_STEP * pad + i] as u64;
-            let (st, steps) = if code == layout::FAIL_NONE {
-                (Status::Ok, batch.n_end[i])
-            } else {
-                // Blocks closing at or after the failing step were never recorded on the CPU.
-                sum_y.truncate((fail_step / every) as usize);
-                let limit = batch.model[derail_field * batch.padded + i];
-                let reason = failure_reason(code, row(layout::S_FAIL_VALUE, i), limit);
-                (Status::Failed { reason, time: fail_step as f64 * batch.dt }, fail_step)
-            };
-            let raw = LaneRaw {
-                wear_sq: row(layout::S_WEAR_SQ, i),
-                accel_sq: row(layout::S_ACCEL_SQ, i),
-                max_abs_y: row(layout::S_MAX_ABS_Y, i),
-                flange_steps: row(layout::S_FLANGE_STEPS, i),
-                peak_flange: row(layout::S_PEAK_FLANGE, i),
-                status: st,
-                steps,
-                sum_y,
-            };
-            sorted.push(Some(finish(&raw, batch, i)));
-        }
-        let mut out: Vec<Option<Outcome>> = vec![None; batch.len];
-        for (lane, &input) in batch.order.iter().enumerate() {
-            out[input] = sorted[lane].take();
+        let w = batch.width;
+        for i in 0..hb.len {
+            let (c, l) = (i / w, i % w);
+            for (ours, theirs) in [
+                (layout::S_WEAR_SQ, sf::WEAR_SQ),
+                (layout::S_ACCEL_SQ, sf::ACCEL_SQ),
+                (layout::S_MAX_ABS_Y, sf::MAX_ABS_Y),
+                (layout::S_FLANGE_STEPS, sf::FLANGE_STEPS),
+                (layout::S_PEAK_FLANGE, sf::PEAK_FLANGE),
+            ] {
+                out.state[(c * sf::FIELDS + theirs) * w + l] = row(ours, i);
+            }
+            out.fail_code[i] = status[layout::T_FAIL_CODE * pad + i];
+            out.fail_step[i] = status[layout::T_FAIL_STEP * pad + i] as u64;
+            out.fail_value[i] = row(layout::S_FAIL_VALUE, i);
         }
         self.stats = stats;
-        Ok(out.into_iter().map(|o| o.expect("every lane evaluated")).collect())
-    }
-}
-
-/// The CPU's failure message (`failure_reason` in src/sim/run.rs) from a kernel fail code.
-pub fn failure_reason(code: u32, value: f64, limit: f64) -> String {
-    match code {
-        layout::FAIL_DERAILED_LEFT | layout::FAIL_DERAILED_RIGHT => {
-            let side = if code == layout::FAIL_DERAILED_LEFT { "left" } else { "right" };
-            format!(
-                "derailed: {side} flange overlap {:.1} mm beyond the gap exceeds the {:.1} mm limit",
-                value * 1e3,
-                limit * 1e3
-            )
-        }
-        1..=5 => {
-            let names = ["x", "y", "z", "psi", "phi"];
-            format!("diverged: non-finite {} (state blew up; try a smaller dt)", names[code as usize - 1])
-        }
-        _ => "diverged".into(),
+        Ok(out)
     }
 }

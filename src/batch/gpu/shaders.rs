@@ -42,19 +42,16 @@ pub const MAPPING_FILES: [(&str, &str); 2] = [
 /// Entry point of the step kernel.
 pub const ENTRY: &str = "run_steps";
 
-/// `const F_SPEED: u32 = 13u;` lines and the generated `ModelRaw` struct and its loader.
+/// The generated `ModelRaw` struct and its loader, over the `MF_*` indices of
+/// `crate::layout::wgsl_constants`.
 pub fn model_constants() -> String {
-    let mut s = String::new();
-    for (k, f) in ModelScalars::FIELDS.iter().enumerate() {
-        s += &format!("const F_{}: u32 = {k}u;\n", f.to_uppercase());
-    }
-    s += "struct ModelRaw {\n";
+    let mut s = String::from("struct ModelRaw {\n");
     for f in ModelScalars::FIELDS {
         s += &format!("    {f}: real,\n");
     }
     s += "}\n\nfn model_raw(i: u32, pad: u32) -> ModelRaw {\n    return ModelRaw(\n";
     for f in ModelScalars::FIELDS {
-        s += &format!("        model[F_{} * pad + i],\n", f.to_uppercase());
+        s += &format!("        model[MF_{} * pad + i],\n", f.to_uppercase());
     }
     s += "    );\n}\n";
     s
@@ -93,6 +90,7 @@ pub fn prelude(precision: Precision, mapping: Mapping, grid: &Grid) -> String {
     );
     s += &format!("const WORKGROUP_SIZE: u32 = {}u;\n", mapping.workgroup_size());
     s += &format!("const STRIP_UNITS: u32 = {}u;\n", 2 * grid.ny);
+    s += &crate::layout::wgsl_constants();
     s += &layout::wgsl_constants();
     s += &model_constants();
     s += &grid_constants(grid);
