@@ -85,7 +85,7 @@ impl<'e> Gate<'e> {
                 let msg = e.to_string();
                 for (id, c) in pending {
                     let r = g.evaluator.evaluate(&c, None).map_err(|e| e.to_string());
-                    g.results.insert(id, r.or_else(|_| Err(msg.clone())));
+                    g.results.insert(id, r.map_err(|_| msg.clone()));
                 }
             }
         }
