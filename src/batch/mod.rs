@@ -224,6 +224,13 @@ impl Batch {
             first_of[idx].1 = first_of[idx].1.max(c.track_length());
             track_of.push(idx);
         }
+        // Refuse a batch whose tables and records would not fit (issue 11), before building.
+        {
+            use crate::params::limits;
+            let tables = first_of.iter().map(|&(ci, len)| limits::track_bytes(&cands[ci].params, len)).sum();
+            let runs: Vec<_> = cands.iter().map(|c| limits::run_size(&c.params, c.speed)).collect();
+            limits::check_batch(tables, first_of.len(), &runs)?;
+        }
         let tracks = first_of
             .iter()
             .map(|&(ci, len)| {

@@ -50,6 +50,11 @@ pub fn parse_non_negative(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A seed: a whole number 0..=2^64 − 1.
+pub fn parse_seed(s: &str) -> Result<u64, String> {
+    s.trim().parse::<u64>().map_err(|_| format!("{s} is not allowed: a seed is a whole number 0..={}", u64::MAX))
+}
+
 /// A finite number.
 pub fn parse_finite(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;

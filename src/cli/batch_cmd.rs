@@ -39,7 +39,7 @@ pub struct ExecOptions {
     #[arg(long, value_name = "scalar|simd|simd-f32")]
     pub backend: Option<String>,
     /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    #[arg(long, value_name = "N", value_parser = parse_threads, allow_hyphen_values = true)]
     pub threads: Option<usize>,
 }
 
@@ -62,25 +62,57 @@ impl ExecOptions {
 
 const REQUIRED: [&str; 6] = ["scenario", "cx", "cy", "cz", "speed", "seed"];
 
-/// One parsed input row.
-struct Row {
-    fields: Vec<String>,
-}
-
 /// Header, the raw fields of every row, and the candidates they describe.
 pub type ParsedInput = (Vec<String>, Vec<Vec<String>>, Vec<Candidate>);
 
+/// The records of a CSV text with their line numbers: RFC 4180 via the `csv` crate (quoted
+/// fields, CRLF line ends), a UTF-8 byte-order mark ignored, blank lines and lines starting
+/// with `#` skipped, fields trimmed.
+fn records(text: &str) -> anyhow::Result<Vec<(u64, Vec<String>)>> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let mut out = Vec::new();
+    for r in rdr.records() {
+        let r = r.map_err(|e| {
+            let line = e.position().map(|p| format!("line {}: ", p.line())).unwrap_or_default();
+            usage(format!("{line}malformed CSV: {e}"))
+        })?;
+        if r.iter().all(|f| f.is_empty()) {
+            continue;
+        }
+        let line = r.position().map(|p| p.line()).unwrap_or(0);
+        out.push((line, r.iter().map(|f| f.to_string()).collect()));
+    }
+    Ok(out)
+}
+
 /// Parses the CSV into candidates; errors name the line and the column.
 pub fn parse_candidates(text: &str, base: &Arc<Params>) -> anyhow::Result<ParsedInput> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) =
+    let recs = records(text)?;
+    let mut lines = recs.into_iter();
+    let (hline, cols) =
         lines.next().ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))?;
-    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    for (i, c) in cols.iter().enumerate() {
+        if c.is_empty() {
+            return Err(usage(format!("line {hline}: column {} of the header has no name", i + 1)));
+        }
+        if let Some(j) = cols[..i].iter().position(|o| o == c) {
+            return Err(usage(format!(
+                "line {hline}: column `{c}` appears twice in the header (columns {} and {}); each column once",
+                j + 1,
+                i + 1
+            )));
+        }
+    }
     for r in REQUIRED {
         if !cols.iter().any(|c| c == r) {
             return Err(usage(format!(
-                "line {}: the header lacks column `{r}` (required: {})",
-                hline + 1,
+                "line {hline}: the header lacks column `{r}` (required: {})",
                 REQUIRED.join(",")
             )));
         }
@@ -94,19 +126,17 @@ pub fn parse_candidates(text: &str, base: &Arc<Params>) -> anyhow::Result<Parsed
         .collect();
     let mut cache: HashMap<Vec<(String, String)>, Arc<Params>> = HashMap::new();
     let mut rows = Vec::new();
-    let mut cands = Vec::new();
-    for (ln, line) in lines {
-        let ln = ln + 1;
-        let row = Row { fields: line.split(',').map(|f| f.trim().to_string()).collect() };
-        if row.fields.len() != cols.len() {
-            return Err(usage(format!("line {ln}: {} fields, the header has {}", row.fields.len(), cols.len())));
+    let mut cands: Vec<Candidate> = Vec::new();
+    for (ln, fields) in lines {
+        if fields.len() != cols.len() {
+            return Err(usage(format!("line {ln}: {} fields, the header has {}", fields.len(), cols.len())));
         }
-        let get = |name: &str| &row.fields[idx(name).unwrap()];
+        let get = |name: &str| &fields[idx(name).unwrap()];
         let num = |name: &str| -> anyhow::Result<f64> {
             let t = get(name);
             t.parse::<f64>().map_err(|_| usage(format!("line {ln}, column `{name}`: `{t}` is not a number")))
         };
-        let overrides: Vec<(String, String)> = extra.iter().map(|(i, c)| (c.clone(), row.fields[*i].clone())).collect();
+        let overrides: Vec<(String, String)> = extra.iter().map(|(i, c)| (c.clone(), fields[*i].clone())).collect();
         let params = match cache.get(&overrides) {
             Some(p) => p.clone(),
             None => {
@@ -124,13 +154,35 @@ pub fn parse_candidates(text: &str, base: &Arc<Params>) -> anyhow::Result<Parsed
             .parse()
             .map_err(|_| usage(format!("line {ln}, column `seed`: `{seed}` is not a whole number >= 0")))?;
         if let Some(i) = idx("realisation") {
-            let t = &row.fields[i];
+            let t = &fields[i];
             c.realisation = t
                 .parse()
                 .map_err(|_| usage(format!("line {ln}, column `realisation`: `{t}` is not a whole number >= 0")))?;
         }
         c.validate().map_err(|e| usage(format!("line {ln}: {e}")))?;
-        rows.push(row.fields);
+        // One batch runs in lockstep: these settings must agree on every row.
+        if let Some(first) = cands.first() {
+            let (a, b) = (&first.params, &c.params);
+            for (field, x, y) in [
+                ("integration.dt", a.integration.dt.to_string(), b.integration.dt.to_string()),
+                (
+                    "integration.record_interval",
+                    a.integration.record_interval.to_string(),
+                    b.integration.record_interval.to_string(),
+                ),
+                ("contact.grid_nx", a.contact.grid_nx.to_string(), b.contact.grid_nx.to_string()),
+                ("contact.grid_ny", a.contact.grid_ny.to_string(), b.contact.grid_ny.to_string()),
+                ("contact.bound", format!("{:?}", a.contact.bound), format!("{:?}", b.contact.bound)),
+                ("safety", format!("{:?}", a.safety), format!("{:?}", b.safety)),
+            ] {
+                if x != y {
+                    return Err(usage(format!(
+                        "line {ln}: `{field}` = {y}, but the first row has {x}: the rows of one batch run in lockstep and must share it"
+                    )));
+                }
+            }
+        }
+        rows.push(fields);
         cands.push(c);
     }
     if cands.is_empty() {
@@ -143,8 +195,11 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let base = Arc::new(a.run.params()?);
     let backend = a.exec.backend(Backend::Simd)?;
     let text =
-        std::fs::read_to_string(&a.input).map_err(|e| usage(format!("cannot read {}: {e}", a.input.display())))?;
+        std::fs::read_to_string(&a.input).map_err(|e| usage(format!("--input: cannot read {}: {e}", a.input.display())))?;
     let (cols, rows, cands) = parse_candidates(&text, &base)?;
+    if let Some(p) = &a.output {
+        super::output::check_writable(p, "--output")?;
+    }
     let bar = super::progress::bar(cands.len().div_ceil(backend.width()) as u64, "chunks");
     let tick = || bar.inc(1);
     let start = std::time::Instant::now();
@@ -154,7 +209,7 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let text = if a.json { results_json(&cols, &rows, &outs, backend, wall) } else { results_csv(&cols, &rows, &outs) };
     match &a.output {
         Some(p) => write_atomic(p, text.as_bytes())?,
-        None => print!("{text}"),
+        None => super::output::print_stdout(&text)?,
     }
     let failed = outs.iter().filter(|o| !o.status.is_ok()).count();
     eprintln!("{} candidates, {} failed, {:.2} s on backend {}", outs.len(), failed, wall, backend.name());
@@ -173,25 +228,23 @@ const OUT_COLS: [&str; 8] = [
 ];
 
 fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> String {
-    let mut s = cols.join(",");
-    s.push(',');
-    s.push_str(&OUT_COLS.join(","));
-    s.push('\n');
+    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let header: Vec<&str> = cols.iter().map(|c| c.as_str()).chain(OUT_COLS).collect();
+    w.write_record(&header).expect("in-memory CSV");
     for (r, o) in rows.iter().zip(outs) {
-        s.push_str(&r.join(","));
-        s.push_str(&format!(
-            ",{},{},{},{},{},{},{},{}\n",
-            o.wear,
-            o.comfort,
-            o.safety,
-            o.safety_limit,
+        let res = [
+            o.wear.to_string(),
+            o.comfort.to_string(),
+            o.safety.to_string(),
+            o.safety_limit.to_string(),
             o.status.label().replace(',', ";"),
-            o.max_lateral_displacement,
-            o.flange_contact_fraction,
-            o.peak_flange_force
-        ));
+            o.max_lateral_displacement.to_string(),
+            o.flange_contact_fraction.to_string(),
+            o.peak_flange_force.to_string(),
+        ];
+        w.write_record(r.iter().map(|f| f.as_str()).chain(res.iter().map(|f| f.as_str()))).expect("in-memory CSV");
     }
-    s
+    String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 in, UTF-8 out")
 }
 
 fn results_json(cols: &[String], rows: &[Vec<String>], outs: &[Outcome], backend: Backend, wall: f64) -> String {

@@ -14,13 +14,13 @@ pub struct ContactArgs {
     #[arg(long)]
     pub hertz: bool,
     /// Semi-axis along the rolling direction, m (FASTSIM mode).
-    #[arg(long, value_name = "M", value_parser = parse_positive)]
+    #[arg(long, value_name = "M", value_parser = parse_positive, allow_hyphen_values = true)]
     pub a: Option<f64>,
     /// Lateral semi-axis, m (FASTSIM mode).
-    #[arg(long, value_name = "M", value_parser = parse_positive)]
+    #[arg(long, value_name = "M", value_parser = parse_positive, allow_hyphen_values = true)]
     pub b: Option<f64>,
     /// Normal force, N.
-    #[arg(long, value_name = "N", value_parser = parse_positive)]
+    #[arg(long, value_name = "N", value_parser = parse_positive, allow_hyphen_values = true)]
     pub normal: f64,
     /// Longitudinal creepage ξ (–).
     #[arg(long, value_name = "X", default_value = "0", value_parser = parse_finite, allow_hyphen_values = true)]
@@ -32,25 +32,25 @@ pub struct ContactArgs {
     #[arg(long, value_name = "RAD_PER_M", default_value = "0", value_parser = parse_finite, allow_hyphen_values = true)]
     pub spin: f64,
     /// Friction coefficient (default 0.15, paper Table 1).
-    #[arg(long, value_parser = parse_positive)]
+    #[arg(long, value_parser = parse_positive, allow_hyphen_values = true)]
     pub mu: Option<f64>,
     /// Shear modulus G, Pa (default E/(2(1+ν)) with E = 210 GPa).
-    #[arg(long, value_name = "PA", value_parser = parse_positive)]
+    #[arg(long, value_name = "PA", value_parser = parse_positive, allow_hyphen_values = true)]
     pub shear_modulus: Option<f64>,
     /// Poisson's ratio (default 0.28).
-    #[arg(long, value_parser = parse_finite)]
+    #[arg(long, value_parser = parse_finite, allow_hyphen_values = true)]
     pub poisson: Option<f64>,
     /// Young's modulus, Pa (Hertz mode; default 210 GPa).
-    #[arg(long, value_name = "PA", value_parser = parse_positive)]
+    #[arg(long, value_name = "PA", value_parser = parse_positive, allow_hyphen_values = true)]
     pub youngs_modulus: Option<f64>,
     /// Curvature sum along the rolling direction A, 1/m (Hertz mode; default 1/(2 r0)).
-    #[arg(long, value_name = "PER_M", value_parser = parse_positive)]
+    #[arg(long, value_name = "PER_M", value_parser = parse_positive, allow_hyphen_values = true)]
     pub curvature_x: Option<f64>,
     /// Lateral curvature sum B, 1/m (Hertz mode; default from the S1002/UIC60 radii).
-    #[arg(long, value_name = "PER_M", value_parser = parse_positive)]
+    #[arg(long, value_name = "PER_M", value_parser = parse_positive, allow_hyphen_values = true)]
     pub curvature_y: Option<f64>,
     /// FASTSIM grid NXxNY.
-    #[arg(long, value_name = "NXxNY", value_parser = parse_grid)]
+    #[arg(long, value_name = "NXxNY", value_parser = parse_grid, allow_hyphen_values = true)]
     pub grid: Option<(usize, usize)>,
     /// Traction bound: parabolic or elliptic.
     #[arg(long, value_name = "parabolic|elliptic")]

@@ -3,12 +3,14 @@
 pub mod args;
 pub mod batch_cmd;
 pub mod contact_cmd;
+pub mod lock;
+pub mod optimize_check;
 pub mod optimize_cmd;
 pub mod output;
 pub mod progress;
 pub mod simulate_cmd;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// A user error (bad flag value, unknown scenario, malformed TOML): exit status 2.
 #[derive(Debug)]
@@ -38,13 +40,19 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    // Negative numbers are values (`--dt -1e-4`), so that each option refuses them with its
+    // own message rather than clap's "unexpected argument".
     /// Simulate one run on a scenario and print Γw (N), Γc (m/s²), Γs (N).
+    #[command(allow_negative_numbers = true)]
     Simulate(simulate_cmd::SimulateArgs),
     /// Optimise the dampers for minimum wear at the maximum admissible speed (paper §2.3).
+    #[command(allow_negative_numbers = true)]
     Optimize(optimize_cmd::OptimizeArgs),
     /// Evaluate a CSV of candidates in one lockstep batch (CSV or JSON out).
+    #[command(allow_negative_numbers = true)]
     Batch(batch_cmd::BatchArgs),
     /// One FASTSIM creep-force evaluation, or (with --hertz) one Hertz ellipse.
+    #[command(allow_negative_numbers = true)]
     Contact(contact_cmd::ContactArgs),
     /// Print the embedded default parameter file (TOML), a template for --config.
     Defaults,
@@ -52,12 +60,25 @@ pub enum Command {
 
 /// Runs the CLI; returns the process exit status.
 pub fn main() -> i32 {
-    let cli = Cli::parse();
+    let cmd = Cli::command();
+    let matches = cmd.clone().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let r = match cli.command {
         Command::Simulate(a) => simulate_cmd::run(a),
         Command::Contact(a) => contact_cmd::run(a),
         Command::Batch(a) => batch_cmd::run(a),
-        Command::Optimize(a) => optimize_cmd::run(a),
+        Command::Optimize(mut a) => {
+            // `--resume` refuses the flags that would change its run: record which were given.
+            if let (Some(m), Some(sub)) = (matches.subcommand_matches("optimize"), cmd.find_subcommand("optimize")) {
+                a.explicit = sub
+                    .get_arguments()
+                    .map(|arg| arg.get_id().as_str())
+                    .filter(|id| m.value_source(id) == Some(clap::parser::ValueSource::CommandLine))
+                    .map(|id| id.to_string())
+                    .collect();
+            }
+            optimize_cmd::run(a)
+        }
         Command::Defaults => {
             print!("{}", crate::params::DEFAULTS_TOML);
             Ok(())
@@ -68,7 +89,10 @@ pub fn main() -> i32 {
         Err(e) => {
             let user = e.downcast_ref::<UsageError>().is_some()
                 || e.downcast_ref::<crate::params::ParamError>().is_some()
-                || matches!(e.downcast_ref::<crate::sim::SimError>(), Some(crate::sim::SimError::Param(_)));
+                || matches!(
+                    e.downcast_ref::<crate::sim::SimError>(),
+                    Some(crate::sim::SimError::Param(_) | crate::sim::SimError::Mismatch { .. })
+                );
             eprintln!("error: {e:#}");
             if user {
                 2

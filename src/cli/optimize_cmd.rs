@@ -2,6 +2,7 @@
 
 use super::args::parse_positive;
 use super::batch_cmd::ExecOptions;
+use super::optimize_check::{check_settings, Origin};
 use super::output::write_atomic;
 use super::simulate_cmd::RunOptions;
 use super::usage;
@@ -20,25 +21,25 @@ pub struct OptimizeArgs {
     #[arg(long, default_value = "all")]
     pub scenario: String,
     /// Population size (the paper used 20).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, allow_hyphen_values = true)]
     pub pop: usize,
     /// Generations per optimisation at one speed.
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, allow_hyphen_values = true)]
     pub generations: usize,
     /// Stop early when the hypervolume has changed by < 1e-4 (relative) over K generations.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub hv_stall: Option<usize>,
     /// Optimiser: nsga2 (default) or gamultiobj (MATLAB-like, as the paper used).
     #[arg(long, default_value = "nsga2", value_name = "nsga2|gamultiobj")]
     pub algorithm: String,
     /// Starting speed for the search, m/s (default: each scenario's Table 3 speed).
-    #[arg(long, value_name = "M_PER_S", value_parser = parse_positive)]
+    #[arg(long, value_name = "M_PER_S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub vmax: Option<f64>,
     /// Speed step of the paper's search, m/s.
-    #[arg(long, default_value_t = 5.0, value_parser = parse_positive)]
+    #[arg(long, default_value_t = 5.0, value_parser = parse_positive, allow_hyphen_values = true)]
     pub dv: f64,
     /// Lowest speed the search tries, m/s.
-    #[arg(long, default_value_t = 5.0, value_parser = parse_positive)]
+    #[arg(long, default_value_t = 5.0, value_parser = parse_positive, allow_hyphen_values = true)]
     pub vmin: f64,
     /// Speed search: step (the paper's loop) or bisect (faster; 0.5 m/s tolerance).
     #[arg(long, default_value = "step", value_name = "step|bisect")]
@@ -47,19 +48,19 @@ pub struct OptimizeArgs {
     #[arg(long, default_value = "wear")]
     pub objectives: String,
     /// Admissible comfort Γc, m/s² (default: unbounded).
-    #[arg(long, value_name = "M_PER_S2", value_parser = parse_positive)]
+    #[arg(long, value_name = "M_PER_S2", value_parser = parse_positive, allow_hyphen_values = true)]
     pub comfort_max: Option<f64>,
     /// Admissible safety Γs, N (default: Prud'homme α(10 kN + 2Q0/3)).
-    #[arg(long, value_name = "N", value_parser = parse_positive)]
+    #[arg(long, value_name = "N", value_parser = parse_positive, allow_hyphen_values = true)]
     pub safety_max: Option<f64>,
     /// Admissible wear Γw, N (default: unbounded).
-    #[arg(long, value_name = "N", value_parser = parse_positive)]
+    #[arg(long, value_name = "N", value_parser = parse_positive, allow_hyphen_values = true)]
     pub wear_max: Option<f64>,
     /// Seed of the optimiser.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::args::parse_seed, allow_hyphen_values = true)]
     pub seed: u64,
     /// Seed of the track irregularities (one realisation shared by all candidates).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = super::args::parse_seed, allow_hyphen_values = true)]
     pub track_seed: Option<u64>,
     /// Output folder (front.csv, summary.json, table4.md, figure3.png, checkpoint.json).
     #[arg(long, default_value = "results/optimize", value_name = "DIR")]
@@ -71,27 +72,75 @@ pub struct OptimizeArgs {
     pub exec: ExecOptions,
     #[command(flatten)]
     pub run: RunOptions,
+    /// The flags given on the command line (argument ids), filled in by `cli::main`.
+    #[arg(skip)]
+    pub explicit: Vec<String>,
 }
 
 const CHECKPOINT: &str = "checkpoint.json";
+/// Every file `optimize` writes into its folder.
+const OUTPUTS: [&str; 6] = [CHECKPOINT, "front.csv", "summary.json", "timings.json", "table4.md", "figure3.png"];
+/// Flags that may accompany `--resume`: they change how, not what, is computed (results
+/// are identical on any thread count).
+const RESUME_SAFE: [&str; 1] = ["threads"];
+
+/// Reads and validates the checkpoint of `dir` as strictly as the command line.
+pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
+    let path = dir.join(CHECKPOINT);
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| usage(format!("--resume: cannot read {}: {e}", path.display())))?;
+    let ck: Checkpoint = serde_json::from_str(&text)
+        .map_err(|e| usage(format!("--resume: {} is not a checkpoint: {e}", path.display())))?;
+    crate::design::checkpoint::check_consistent(&ck)
+        .map_err(|e| usage(format!("--resume: {}: {e}", path.display())))?;
+    check_settings(&ck.settings, &ck.params, Origin::Checkpoint(&path))?;
+    Ok(ck)
+}
 
 pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
-    let (mut ck, dir) = match &a.resume {
+    // Everything is validated before the output folder is touched, so a rejected command
+    // never overwrites the checkpoint of an interrupted run.
+    let (mut ck, dir, flag) = match &a.resume {
         Some(dir) => {
-            let path = dir.join(CHECKPOINT);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| usage(format!("--resume: cannot read {}: {e}", path.display())))?;
-            let ck: Checkpoint = serde_json::from_str(&text)
-                .map_err(|e| usage(format!("--resume: {} is not a checkpoint: {e}", path.display())))?;
+            let other: Vec<String> = a
+                .explicit
+                .iter()
+                .filter(|f| f.as_str() != "resume" && !RESUME_SAFE.contains(&f.as_str()))
+                .map(|f| format!("--{}", f.replace('_', "-")))
+                .collect();
+            if !other.is_empty() {
+                return Err(usage(format!(
+                    "--resume continues a run with the settings of its checkpoint; {} cannot change them (allowed with --resume: --threads)",
+                    other.join(", ")
+                )));
+            }
+            let mut ck = read_checkpoint(dir)?;
+            if let Some(t) = a.exec.threads {
+                ck.settings.threads = Some(t);
+            }
             eprintln!("resuming {} ({} scenario(s))", dir.display(), ck.scenarios.len());
-            (ck, dir.clone())
+            (ck, dir.clone(), "--resume")
         }
-        None => (Checkpoint::new(settings(&a)?, a.run.params()?), a.out.clone()),
+        None => {
+            let params = a.run.params()?;
+            let s = settings(&a)?;
+            check_settings(&s, &params, Origin::Flags)?;
+            (Checkpoint::new(s, params), a.out.clone(), "--out")
+        }
     };
-    for name in &ck.settings.scenarios {
-        ck.params.scenario(name)?;
+    if let Ok(m) = std::fs::metadata(&dir) {
+        if !m.is_dir() {
+            return Err(usage(format!("{flag}: {} is not a folder", dir.display())));
+        }
     }
-    std::fs::create_dir_all(&dir).map_err(|e| usage(format!("cannot create {}: {e}", dir.display())))?;
+    std::fs::create_dir_all(&dir).map_err(|e| usage(format!("{flag}: cannot create {}: {e}", dir.display())))?;
+    let _lock = super::lock::FolderLock::acquire(&dir, flag)?;
+    // Temporaries of a killed run (the lock says no live run owns them).
+    super::output::remove_stale_temporaries(&dir)
+        .map_err(|e| usage(format!("{flag}: cannot clean {}: {e}", dir.display())))?;
+    for f in OUTPUTS {
+        super::output::check_writable(&dir.join(f), flag)?;
+    }
     let ck_path = dir.join(CHECKPOINT);
     let bar = super::progress::bar(0, "generations");
     bar.set_style(
@@ -102,7 +151,7 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
     procedure::run(
         &mut ck,
-        |c| Ok(write_atomic(&ck_path, serde_json::to_string(c)?.as_bytes())?),
+        |c| write_atomic(&ck_path, serde_json::to_string(c)?.as_bytes()),
         |r| {
             bar.set_length(r.generations as u64);
             bar.set_position(r.generation as u64);
@@ -118,10 +167,10 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
         },
     )?;
     bar.finish_and_clear();
-    write_outputs(&dir, &ck, start.elapsed().as_secs_f64())?;
+    let written = write_outputs(&dir, &ck, start.elapsed().as_secs_f64())?;
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
-    print!("{}", table4_markdown(&results));
-    eprintln!("wrote {}/{{front.csv, summary.json, table4.md, figure3.png}}", dir.display());
+    super::output::print_stdout(&table4_markdown(&results))?;
+    eprintln!("wrote {}/{{{}}}", dir.display(), written.join(", "));
     Ok(())
 }
 
@@ -131,17 +180,6 @@ fn settings(a: &OptimizeArgs) -> anyhow::Result<OptimizeSettings> {
     } else {
         vec![a.scenario.to_uppercase()]
     };
-    if a.pop < 4 {
-        return Err(usage(format!("--pop: {} is not allowed (at least 4)", a.pop)));
-    }
-    if a.generations == 0 {
-        return Err(usage("--generations: 0 is not allowed (at least 1)"));
-    }
-    if let Some(v) = a.vmax {
-        if v < a.vmin {
-            return Err(usage(format!("--vmax: {v} m/s is below --vmin {} m/s", a.vmin)));
-        }
-    }
     Ok(OptimizeSettings {
         scenarios,
         algorithm: match a.algorithm.as_str() {
@@ -211,7 +249,10 @@ pub fn table4_markdown(results: &[&ScenarioResult]) -> String {
     s
 }
 
-fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<()> {
+/// Writes front, summary, timings, table and figure; returns the names written. The
+/// results files hold no timings, so two identical runs (or a resumed one) write them byte
+/// for byte the same; the times go to `timings.json`.
+fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&'static str>> {
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
     // front.csv: every final-front member of the run at each scenario's V*.
     let mut csv =
@@ -237,12 +278,24 @@ fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<()> {
             }
         }
     }
+    let mut written = vec!["front.csv", "summary.json", "timings.json", "table4.md"];
     write_atomic(&dir.join("front.csv"), csv.as_bytes())?;
-    let scen: Vec<serde_json::Value> = results.iter().map(|r| serde_json::to_value(r).expect("serialise")).collect();
+    const TIMINGS: [&str; 2] = ["seconds", "optimiser_seconds_per_generation"];
+    let scen: Vec<serde_json::Value> = results
+        .iter()
+        .map(|r| {
+            let mut v = serde_json::to_value(r).expect("serialise");
+            if let Some(o) = v.as_object_mut() {
+                for k in TIMINGS {
+                    o.remove(k);
+                }
+            }
+            v
+        })
+        .collect();
     let mut summary = json!({
         "scenarios": scen,
         "settings": ck.settings,
-        "wall_time_s": wall,
         "units": {"v_max": "m/s", "d_star": "N s/m", "wear": "N", "comfort": "m/s^2", "safety": "N", "improvement_percent": "%"},
     });
     if let [one] = results.as_slice() {
@@ -251,10 +304,30 @@ fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<()> {
         }
     }
     write_atomic(&dir.join("summary.json"), (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
+    let timings = json!({
+        "wall_time_s": wall,
+        "note": "wall time of the last invocation (a resumed run counts only its own part); per scenario: seconds of all its optimisations and the median optimiser time per generation outside the batch evaluations",
+        "scenarios": results.iter().map(|r| json!({"scenario": r.scenario, "seconds": r.seconds,
+            "optimiser_seconds_per_generation": r.optimiser_seconds_per_generation})).collect::<Vec<_>>(),
+        "units": {"wall_time_s": "s", "seconds": "s", "optimiser_seconds_per_generation": "s"},
+    });
+    write_atomic(&dir.join("timings.json"), (serde_json::to_string_pretty(&timings)? + "\n").as_bytes())?;
     let mut md = String::from("# Table 4: relative improvement of the objectives, ours beside the paper's\n\n");
     md.push_str(&table4_markdown(&results));
     md.push_str("\nΓ_rel = (Γ(d0) − Γ(d*)) / Γ(d0) × 100 %, d0 = (1e5, 1e3, 1e5) N·s/m, both evaluated at V*.\n");
     write_atomic(&dir.join("table4.md"), md.as_bytes())?;
-    crate::report::write_figure3(&dir.join("figure3.png"), &results)?;
-    Ok(())
+    let fig = dir.join("figure3.png");
+    if crate::report::write_figure3(&fig, &results)? {
+        written.push("figure3.png");
+    } else {
+        // Nothing feasible: no figure, and no stale one from an earlier run beside these results.
+        match std::fs::remove_file(&fig) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(anyhow::anyhow!("cannot remove the stale {}: {e}", fig.display()))
+            }
+            _ => {}
+        }
+        eprintln!("no scenario has a feasible design: no figure3.png");
+    }
+    Ok(written)
 }

@@ -1,20 +1,215 @@
-//! Output helpers: atomic writes (temporary file + rename) and small formatting.
+//! Output files: where a path really leads, a check that it can be written before any
+//! work starts, and the write itself.
+//!
+//! What `--output`, `--trace` and `--out` do with what the path names:
+//! - a regular file or a new name: the bytes go to a temporary file created exclusively,
+//!   with a random name, beside it (`.bogieopt-NAME.XXXXXX.tmp`), then are renamed over
+//!   it, so a reader never sees a half-written file and an interrupted run leaves the old
+//!   one intact; a failed write removes the temporary;
+//! - a symbolic link: the link is followed (to the end of a chain) and the target is
+//!   replaced atomically as above, so the link stays a link;
+//! - a fifo, character or block device or socket (`/dev/stdout`, `/dev/null`, a named
+//!   pipe): written directly, streaming, never replaced;
+//! - a folder: refused.
 
+use super::usage;
+use std::collections::HashMap;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
-/// reader never sees a half-written file and an interrupted run leaves the old one intact.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+/// Prefix of every temporary file this program creates; `remove_stale_temporaries`
+/// removes only names with this prefix and the `.tmp` suffix.
+pub const TEMP_PREFIX: &str = ".bogieopt-";
+pub const TEMP_SUFFIX: &str = ".tmp";
+
+/// Where the bytes for a path go.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Destination {
+    /// Replace this regular file (or create it) atomically.
+    Replace(PathBuf),
+    /// Write straight into this fifo, device or socket.
+    Stream(PathBuf),
+}
+
+/// Follows symbolic links from `path` to what they finally name (which need not exist).
+fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let target = std::fs::read_link(&p)?;
+                p = if target.is_absolute() {
+                    target
+                } else {
+                    p.parent().unwrap_or(Path::new("")).join(target)
+                };
+            }
+            _ => return Ok(p),
+        }
     }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// What writing `path` will do (see the module documentation); errors name the path.
+pub fn destination(path: &Path) -> anyhow::Result<Destination> {
+    let target = resolve_links(path).map_err(|e| usage(format!("{}: cannot resolve the link: {e}", path.display())))?;
+    match std::fs::metadata(&target) {
+        Ok(m) if m.is_dir() => Err(usage(format!("{} is a folder, not a file", path.display()))),
+        Ok(m) if m.is_file() => Ok(Destination::Replace(target)),
+        Ok(_) => Ok(Destination::Stream(target)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Destination::Replace(target)),
+        Err(e) => Err(usage(format!("{}: {e}", path.display()))),
+    }
+}
+
+/// The folder a replaced file lives in.
+fn folder_of(path: &Path) -> &Path {
+    path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
+}
+
+/// A temporary-file builder for `target`: prefix, at most 64 bytes of the file's name
+/// (so a long name still leaves room for the random part), suffix.
+fn temp_in(target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let name = target.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
+    let mut short: String = String::new();
+    for ch in name.chars() {
+        if short.len() + ch.len_utf8() > 64 {
+            break;
+        }
+        short.push(ch);
+    }
+    tempfile::Builder::new()
+        .prefix(&format!("{TEMP_PREFIX}{short}."))
+        .suffix(TEMP_SUFFIX)
+        .rand_bytes(8)
+        .tempfile_in(folder_of(target))
+}
+
+/// Checks, before any work, that `path` can be written: its folder exists and takes a new
+/// file (a temporary is created and removed again). A stream is only checked to exist.
+/// Errors are user errors (exit 2) naming the path.
+pub fn check_writable(path: &Path, flag: &str) -> anyhow::Result<Destination> {
+    let d = destination(path).map_err(|e| usage(format!("{flag}: {e:#}")))?;
+    if let Destination::Replace(target) = &d {
+        let dir = folder_of(target);
+        match std::fs::metadata(dir) {
+            Ok(m) if m.is_dir() => {}
+            Ok(_) => return Err(usage(format!("{flag}: {}: {} is not a folder", path.display(), dir.display()))),
+            Err(e) => return Err(usage(format!("{flag}: {}: folder {}: {e}", path.display(), dir.display()))),
+        }
+        temp_in(target).map_err(|e| usage(format!("{flag}: cannot write {}: {e}", path.display())))?;
+        if let Ok(m) = std::fs::metadata(target) {
+            if m.permissions().readonly() {
+                return Err(usage(format!("{flag}: {} is read-only", path.display())));
+            }
+        }
+    }
+    Ok(d)
+}
+
+/// Writes `bytes` to `path` as the module documentation says. Errors name the path.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let ctx = |e: std::io::Error| anyhow::anyhow!("cannot write {}: {e}", path.display());
+    match destination(path)? {
+        Destination::Stream(p) => {
+            let mut f = std::fs::OpenOptions::new().write(true).open(&p).map_err(ctx)?;
+            match f.write_all(bytes).and_then(|_| f.flush()) {
+                Ok(()) => {}
+                // A closed pipe downstream (`| head`): end quietly, as a filter does.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                Err(e) => return Err(ctx(e)),
+            }
+            test_hook(&p);
+            Ok(())
+        }
+        Destination::Replace(target) => {
+            let mut tmp = temp_in(&target).map_err(ctx)?;
+            // An error before `persist` drops `tmp`, which removes the temporary file.
+            test_fail_hook(&target).map_err(ctx)?;
+            tmp.write_all(bytes).map_err(ctx)?;
+            tmp.as_file().sync_all().map_err(ctx)?;
+            set_mode(&tmp, &target);
+            test_hook(tmp.path());
+            tmp.persist(&target).map_err(|e| ctx(e.error))?;
+            test_hook(&target);
+            Ok(())
+        }
+    }
+}
+
+/// Gives the new file the old file's permissions, or rw-r--r-- for a new one (the
+/// temporary is created rw-------).
+fn set_mode(tmp: &tempfile::NamedTempFile, target: &Path) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(target).map(|m| m.permissions().mode()).unwrap_or(0o644);
+        let _ = tmp.as_file().set_permissions(std::fs::Permissions::from_mode(mode));
+    }
+    #[cfg(not(unix))]
+    let _ = (tmp, target);
+}
+
+/// Removes temporary files this program left in `dir` (after a kill). Call it only while
+/// holding the folder's lock, so that no live run's temporary is removed.
+pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
+    let mut n = 0;
+    for e in std::fs::read_dir(dir)? {
+        let e = e?;
+        let name = e.file_name().to_string_lossy().to_string();
+        if name.starts_with(TEMP_PREFIX) && name.ends_with(TEMP_SUFFIX) && e.file_type()?.is_file() {
+            std::fs::remove_file(e.path())?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// Test hook: `BOGIEOPT_TEST_ABORT_AFTER=NAME[#K]` aborts the process right after the K-th
+/// (default first) write of a file called NAME (`NAME.tmp`: after its temporary is written,
+/// before the rename), as a kill at that moment would. Used by `tests/` only.
+fn test_hook(written: &Path) {
+    static COUNTS: Mutex<Option<HashMap<String, usize>>> = Mutex::new(None);
+    let Ok(spec) = std::env::var("BOGIEOPT_TEST_ABORT_AFTER") else { return };
+    let (name, k) = match spec.rsplit_once('#') {
+        Some((n, k)) => (n.to_string(), k.parse::<usize>().unwrap_or(1)),
+        None => (spec.clone(), 1),
+    };
+    let file = written.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    // A temporary's name is `.bogieopt-NAME.RANDOM.tmp`; it counts as `NAME.tmp`.
+    let file = match file.strip_prefix(TEMP_PREFIX).and_then(|f| f.strip_suffix(TEMP_SUFFIX)) {
+        Some(inner) => format!("{}.tmp", inner.rsplit_once('.').map(|(a, _)| a).unwrap_or(inner)),
+        None => file,
+    };
+    if file != name {
+        return;
+    }
+    let mut guard = COUNTS.lock().unwrap_or_else(|e| e.into_inner());
+    let c = guard.get_or_insert_with(HashMap::new).entry(file).or_insert(0);
+    *c += 1;
+    if *c == k {
+        eprintln!("test hook: aborting after writing {}", written.display());
+        std::process::abort();
+    }
+}
+
+/// Test hook: `BOGIEOPT_TEST_FAIL_WRITE=NAME` makes the write of a file called NAME fail as
+/// on a full disk, after its temporary was created.
+fn test_fail_hook(target: &Path) -> std::io::Result<()> {
+    let Ok(name) = std::env::var("BOGIEOPT_TEST_FAIL_WRITE") else { return Ok(()) };
+    if target.file_name().is_some_and(|f| f.to_string_lossy() == name) {
+        return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "No space left on device (test hook)"));
+    }
+    Ok(())
+}
+
+/// Prints `text` on standard output; a closed pipe (`| head -1`) ends the output quietly
+/// instead of panicking.
+pub fn print_stdout(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(anyhow::anyhow!("cannot write standard output: {e}")),
+        _ => Ok(()),
+    }
 }

@@ -19,10 +19,10 @@ pub struct RunOptions {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Vertical irregularity level: ideal, low, high, paper, or A in rad·m (paper Eq. 2).
-    #[arg(long, value_name = "LEVEL")]
+    #[arg(long, value_name = "LEVEL", allow_hyphen_values = true)]
     pub irregularity: Option<String>,
     /// Lateral alignment amplitude A_y, m (samples uniform in [-A_y, A_y]; 0 = none).
-    #[arg(long, value_name = "M", value_parser = parse_non_negative)]
+    #[arg(long, value_name = "M", value_parser = parse_non_negative, allow_hyphen_values = true)]
     pub lateral_amplitude: Option<f64>,
     /// Vertical profiles of the two rails: independent or alike.
     #[arg(long, value_name = "independent|alike")]
@@ -32,19 +32,19 @@ pub struct RunOptions {
     #[arg(long, value_name = "paper|conicity")]
     pub geometry: Option<String>,
     /// RK4 time step, s.
-    #[arg(long, value_name = "S", value_parser = parse_positive)]
+    #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// FASTSIM grid NXxNY (elements per strip x strips).
-    #[arg(long, value_name = "NXxNY", value_parser = parse_grid)]
+    #[arg(long, value_name = "NXxNY", value_parser = parse_grid, allow_hyphen_values = true)]
     pub grid: Option<(usize, usize)>,
     /// FASTSIM traction bound: parabolic or elliptic.
     #[arg(long, value_name = "parabolic|elliptic")]
     pub bound: Option<String>,
     /// Evaluated track length L_s after the run-in, m.
-    #[arg(long, value_name = "M", value_parser = parse_positive)]
+    #[arg(long, value_name = "M", value_parser = parse_positive, allow_hyphen_values = true)]
     pub length: Option<f64>,
     /// Run-in length excluded from the objectives, m.
-    #[arg(long, value_name = "M", value_parser = parse_non_negative)]
+    #[arg(long, value_name = "M", value_parser = parse_non_negative, allow_hyphen_values = true)]
     pub run_in: Option<f64>,
 }
 
@@ -100,7 +100,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "M_PER_S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub speed: Option<f64>,
     /// Seed of the track irregularity realisation.
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::parse_seed, allow_hyphen_values = true)]
     pub seed: Option<u64>,
     /// Write the time series (every record_interval) to this CSV file.
     #[arg(long, value_name = "FILE.csv")]
@@ -127,6 +127,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         c.seed = s;
     }
     c.validate()?;
+    if let Some(path) = &a.trace {
+        super::output::check_writable(path, "--trace")?;
+    }
     let start = Instant::now();
     let mut rows: Vec<TraceRow> = Vec::new();
     let backend = a.exec.backend(crate::batch::Backend::Scalar)?;

@@ -1,5 +1,6 @@
 //! Damper design: the batch objective function the optimiser sees ([`problem`]) and the
 //! paper's optimisation-and-speed-search procedure with checkpoints ([`procedure`]).
 
+pub mod checkpoint;
 pub mod problem;
 pub mod procedure;

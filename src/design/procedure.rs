@@ -146,6 +146,9 @@ pub struct ScenarioProgress {
     pub result: Option<ScenarioResult>,
 }
 
+/// The checkpoint format this program writes and reads.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
 /// The whole run's state, written after every generation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -176,7 +179,7 @@ impl Checkpoint {
             .iter()
             .map(|n| ScenarioProgress { name: n.clone(), trials: vec![], current: None, result: None })
             .collect();
-        Checkpoint { version: 1, settings, params, scenarios }
+        Checkpoint { version: CHECKPOINT_VERSION, settings, params, scenarios }
     }
 
     pub fn done(&self) -> bool {
@@ -237,7 +240,7 @@ impl AnyOpt {
     }
 }
 
-fn nsga2_settings(s: &OptimizeSettings) -> Nsga2Settings {
+pub(crate) fn nsga2_settings(s: &OptimizeSettings) -> Nsga2Settings {
     Nsga2Settings {
         population: s.population,
         max_generations: s.generations,
@@ -251,7 +254,7 @@ fn nsga2_settings(s: &OptimizeSettings) -> Nsga2Settings {
     }
 }
 
-fn gamultiobj_settings(s: &OptimizeSettings) -> GamultiobjSettings {
+pub(crate) fn gamultiobj_settings(s: &OptimizeSettings) -> GamultiobjSettings {
     GamultiobjSettings {
         population: s.population,
         max_generations: s.generations,

@@ -71,6 +71,10 @@ impl<T> SpeedSearchResult<T> {
     }
 }
 
+/// Most speeds [`SpeedSearchMode::Step`] may try: a step below one ulp of the speed would
+/// otherwise never move the search.
+pub const MAX_STEP_TRIALS: usize = 10_000;
+
 impl SpeedSearch {
     pub fn validate(&self) -> Result<(), OptimError> {
         for (field, value) in [("v_start", self.v_start), ("v_min", self.v_min)] {
@@ -83,6 +87,13 @@ impl SpeedSearch {
         }
         if !(self.dv.is_finite() && self.dv > 0.0) {
             return Err(OptimError::OutOfRange { field: "dv", value: self.dv, allowed: "a finite number > 0" });
+        }
+        if self.mode == SpeedSearchMode::Step && !((self.v_start - self.v_min) / self.dv < MAX_STEP_TRIALS as f64) {
+            return Err(OptimError::OutOfRange {
+                field: "dv",
+                value: self.dv,
+                allowed: "a step giving at most 10000 speeds from v_start down to v_min",
+            });
         }
         if let SpeedSearchMode::Bisect { tolerance } = self.mode {
             if !(tolerance.is_finite() && tolerance > 0.0) {
@@ -119,8 +130,13 @@ where
             let mut k = 0usize;
             loop {
                 let v = search.v_start - k as f64 * search.dv;
-                if v < search.v_min - slack {
+                if v < search.v_min - slack || k >= MAX_STEP_TRIALS {
                     break;
+                }
+                // Never below the valid range, even by rounding.
+                let v = v.max(search.v_min);
+                if trail.last().is_some_and(|r| r.speed <= v) {
+                    break; // the step no longer moves the speed (below one ulp)
                 }
                 if run(v, &mut trail) {
                     best = found(&trail, trail.len() - 1);
@@ -171,5 +187,17 @@ mod tests {
         let r = search_max_speed(&s, |_| SpeedTrial { feasible: false, outcome: () }).unwrap();
         assert_eq!(r.max_admissible_speed, None);
         assert_eq!(r.trail.len(), 9);
+    }
+
+    #[test]
+    fn step_mode_never_leaves_the_range_nor_stalls() {
+        // 25 − 5 k reaches 0 at k = 5: with v_min = 1e-300 the last speed is v_min itself,
+        // never 0 m/s.
+        let s = SpeedSearch { v_start: 25.0, dv: 5.0, v_min: 1e-300, mode: SpeedSearchMode::Step };
+        let r = search_max_speed(&s, |v| SpeedTrial { feasible: false, outcome: v }).unwrap();
+        assert_eq!(r.speeds(), vec![25.0, 20.0, 15.0, 10.0, 5.0, 1e-300]);
+        // A step below one ulp of the speed is refused, not looped on.
+        let s = SpeedSearch { v_start: 25.0, dv: 1e-300, v_min: 5.0, mode: SpeedSearchMode::Step };
+        assert!(search_max_speed(&s, |_| SpeedTrial { feasible: false, outcome: () }).is_err());
     }
 }

@@ -4,6 +4,7 @@
 //! Every value is SI (kg, m, s, N, Pa, rad) except the cant, given in degrees as in
 //! the paper's Table 3.
 
+pub mod limits;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -277,16 +278,16 @@ impl Params {
     }
 
     /// A copy with dotted-path overrides applied, e.g. `("contact.mu", "0.3")`, validated.
-    /// Values are read as integer, float, boolean or string, whichever parses first.
+    /// Each value is read as the type of the field it replaces (a number, a whole number, a
+    /// boolean, a name; `track.vertical` takes a name or a number); a value of the wrong
+    /// type is an error naming the field, the value and the type wanted.
     pub fn with_overrides(&self, overrides: &[(String, String)]) -> Result<Params, ParamError> {
         let mut v = toml::Value::try_from(self).expect("params serialise");
         for (path, text) in overrides {
             let keys: Vec<&str> = path.split('.').collect();
-            let unknown = || ParamError::Invalid {
-                field: path.clone(),
-                value: text.clone(),
-                allowed: "a parameter path such as contact.mu or track.lateral_amplitude (see `bogieopt defaults`)"
-                    .into(),
+            let invalid = |allowed: String| ParamError::Invalid { field: path.clone(), value: text.clone(), allowed };
+            let unknown = || {
+                invalid("a parameter path such as contact.mu or track.lateral_amplitude (see `bogieopt defaults`)".into())
             };
             if keys.len() != 2 || keys[0] == "scenario" {
                 return Err(unknown());
@@ -294,20 +295,29 @@ impl Params {
             let table = v.get_mut(keys[0]).and_then(|t| t.as_table_mut()).ok_or_else(unknown)?;
             let old = table.get(keys[1]).ok_or_else(unknown)?;
             let t = text.trim();
-            let new = if let Ok(i) = t.parse::<i64>() {
-                if old.is_float() {
-                    toml::Value::Float(i as f64)
-                } else {
-                    toml::Value::Integer(i)
+            let new = match old {
+                toml::Value::Float(_) => toml::Value::Float(
+                    t.parse::<f64>().map_err(|_| invalid("a number (SI units, see `bogieopt defaults`)".into()))?,
+                ),
+                toml::Value::Integer(_) => toml::Value::Integer(
+                    t.parse::<i64>().map_err(|_| invalid("a whole number".into()))?,
+                ),
+                toml::Value::Boolean(_) => {
+                    toml::Value::Boolean(t.parse::<bool>().map_err(|_| invalid("true or false".into()))?)
                 }
-            } else if let Ok(f) = t.parse::<f64>() {
-                toml::Value::Float(f)
-            } else if let Ok(b) = t.parse::<bool>() {
-                toml::Value::Boolean(b)
-            } else {
-                toml::Value::String(t.to_string())
+                // Names; `track.vertical` also takes a number A in rad m.
+                _ => match t.parse::<f64>() {
+                    Ok(f) if path == "track.vertical" => toml::Value::Float(f),
+                    _ => toml::Value::String(t.to_string()),
+                },
             };
             table.insert(keys[1].to_string(), new);
+            // A name the field does not know (e.g. contact.bound = nope): say which field.
+            if let Err(e) = v.clone().try_into::<Params>() {
+                let msg = e.to_string();
+                let first = msg.lines().find(|l| l.contains("unknown variant") || l.contains("expected")).unwrap_or(&msg);
+                return Err(invalid(first.trim().trim_start_matches("= ").to_string()));
+            }
         }
         let p: Params = v
             .try_into()

@@ -151,6 +151,7 @@ impl Params {
             check(&f("cant_deg"), sc.cant_deg, -20.0, true, 20.0, true)?;
             check(&f("speed"), sc.speed, 0.0, false, 150.0, true)?;
         }
+        super::limits::check_params(self)?;
         Ok(())
     }
 }

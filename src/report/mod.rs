@@ -7,8 +7,9 @@ use crate::design::procedure::ScenarioResult;
 use std::path::Path;
 
 /// Renders the d* bars of every scenario that has one and writes the PNG atomically.
-/// Scenarios without a feasible design are left out (and a chart with none is skipped).
-pub fn write_figure3(path: &Path, results: &[&ScenarioResult]) -> anyhow::Result<()> {
+/// Scenarios without a feasible design are left out, and a chart with none is not written:
+/// returns whether the file was written.
+pub fn write_figure3(path: &Path, results: &[&ScenarioResult]) -> anyhow::Result<bool> {
     let bars: Vec<figure::ScenarioBars> = results
         .iter()
         .filter_map(|r| match (r.d_star, r.v_max) {
@@ -17,9 +18,9 @@ pub fn write_figure3(path: &Path, results: &[&ScenarioResult]) -> anyhow::Result
         })
         .collect();
     if bars.is_empty() {
-        return Ok(());
+        return Ok(false);
     }
     let png = figure::figure3_png(&bars, 900, 500)?;
     write_atomic(path, &png)?;
-    Ok(())
+    Ok(true)
 }

@@ -73,6 +73,7 @@ impl Candidate {
             }
             .into());
         }
+        crate::params::limits::check_run(&self.params, self.speed)?;
         Ok(())
     }
 

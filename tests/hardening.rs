@@ -1,0 +1,484 @@
+//! Issue 11: the command line as a hostile or careless user meets it. No input may hang,
+//! exhaust memory, destroy a checkpoint or replace a file it should not touch; every user
+//! error exits 2 with a message naming the flag or field and the value.
+//!
+//! Kills at a precise moment use the test hook `BOGIEOPT_TEST_ABORT_AFTER=NAME[#K]`
+//! (abort right after the K-th write of NAME; `NAME.tmp`: after its temporary is written,
+//! before the rename) and `BOGIEOPT_TEST_FAIL_WRITE=NAME` (the write fails as on a full disk).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_bogieopt");
+
+/// Runs bogieopt with `env`, killing it after `limit`; None if it had to be killed (it hung).
+fn run_env(args: &[&str], env: &[(&str, &str)], limit: Duration) -> Option<Output> {
+    let mut cmd = Command::new(BIN);
+    cmd.args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    cmd.env_remove("BOGIEOPT_TEST_ABORT_AFTER").env_remove("BOGIEOPT_TEST_FAIL_WRITE");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let mut child = cmd.spawn().expect("run bogieopt");
+    let start = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return Some(child.wait_with_output().unwrap());
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn run(args: &[&str]) -> Output {
+    run_env(args, &[], Duration::from_secs(120)).expect("bogieopt ended within 120 s")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bogieopt-harden-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Asserts a user error: exit 2 within `limit`, the message naming every needle.
+fn assert_user_error(args: &[&str], needles: &[&str], limit: Duration) -> Output {
+    let o = run_env(args, &[], limit).unwrap_or_else(|| panic!("{args:?} still ran after {limit:?}"));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: `{e}` lacks `{n}`");
+    }
+    assert!(!e.contains("panicked"), "{args:?}: {e}");
+    o
+}
+
+const ONE_ROW: &str = "scenario,cx,cy,cz,speed,seed\nP5,1e5,1e3,1e5,25,1\n";
+
+/// A short optimisation (seconds): P5, 4 members, 3 generations on 10 m of track.
+fn opt_args(out: &Path) -> Vec<String> {
+    ["optimize", "--scenario", "P5", "--pop", "4", "--generations", "3", "--length", "10", "--run-in", "5", "--out"]
+        .iter()
+        .map(|a| a.to_string())
+        .chain([s(out).to_string()])
+        .collect()
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(|a| a.as_str()).collect()
+}
+
+/// Leaves `dir` as a run killed in the middle of its optimisation (after its 2nd checkpoint).
+fn interrupted_run(dir: &Path) {
+    let a = opt_args(dir);
+    let o = run_env(&strs(&a), &[("BOGIEOPT_TEST_ABORT_AFTER", "checkpoint.json#2")], Duration::from_secs(120))
+        .expect("ends");
+    assert!(!o.status.success(), "the hook aborts the run");
+    let ck: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap()).unwrap();
+    assert!(ck["scenarios"][0]["current"].is_object(), "killed mid-optimisation");
+    assert!(!dir.join("summary.json").exists());
+}
+
+fn temporaries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
+
+// ---- 1, 13: a step below one ulp; upper limits ----
+
+#[test]
+fn speed_step_below_one_ulp_and_huge_populations_are_refused_at_once() {
+    let d = tmpdir("ulp");
+    let out = d.join("D");
+    let o = assert_user_error(
+        &["optimize", "--scenario", "P5", "--length", "10", "--pop", "8", "--generations", "1", "--dv", "1e-300",
+            "--wear-max", "1", "--out", s(&out)],
+        &["--dv", "1e-300"],
+        Duration::from_secs(20),
+    );
+    drop(o);
+    assert!(!out.exists(), "a refused command creates no folder");
+    assert_user_error(&["optimize", "--pop", "1000001", "--out", s(&out)], &["--pop", "1000001", "10000"], Duration::from_secs(20));
+    assert_user_error(&["optimize", "--generations", "100000000", "--out", s(&out)], &["--generations"], Duration::from_secs(20));
+    assert_user_error(&["optimize", "--hv-stall", "0", "--out", s(&out)], &["--hv-stall", "0"], Duration::from_secs(20));
+}
+
+// ---- 2, 9, 13: a rejected command never touches an interrupted run; checkpoints are validated ----
+
+#[test]
+fn rejected_commands_leave_an_interrupted_run_resumable() {
+    let d = tmpdir("reject");
+    let dir = d.join("D");
+    interrupted_run(&dir);
+    let ck_path = dir.join("checkpoint.json");
+    let before = std::fs::read(&ck_path).unwrap();
+    let base: Vec<String> = ["optimize", "--scenario", "P5", "--pop", "20", "--generations", "8", "--length", "100", "--out", s(&dir)]
+        .iter()
+        .map(|a| a.to_string())
+        .collect();
+    let with = |extra: &[&str]| -> Vec<String> { base.iter().cloned().chain(extra.iter().map(|e| e.to_string())).collect() };
+    // A start speed above the model's 150 m/s, and a lowest speed whose run would need
+    // 4e305 steps (the search would also have reached 0 m/s).
+    assert_user_error(&strs(&with(&["--vmax", "1e6"])), &["--vmax", "1000000", "150"], Duration::from_secs(20));
+    assert_user_error(&strs(&with(&["--vmin", "1e-300", "--wear-max", "1"])), &["--vmin", "1e-300"], Duration::from_secs(20));
+    assert_eq!(std::fs::read(&ck_path).unwrap(), before, "the interrupted run's checkpoint is untouched");
+    // --resume refuses flags that would change the run, accepts --threads.
+    assert_user_error(&["optimize", "--resume", s(&dir), "--pop", "8"], &["--pop", "--resume"], Duration::from_secs(20));
+    assert_eq!(std::fs::read(&ck_path).unwrap(), before);
+    let o = run(&["optimize", "--resume", s(&dir), "--threads", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("summary.json").exists());
+}
+
+#[test]
+fn edited_checkpoints_are_refused_naming_the_field() {
+    let d = tmpdir("ckedit");
+    let dir = d.join("D");
+    interrupted_run(&dir);
+    let text = std::fs::read_to_string(dir.join("checkpoint.json")).unwrap();
+    let ck: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: Vec<(Edit, &[&str])> = vec![
+        (|v| v["settings"]["threads"] = 100000.into(), &["settings.threads", "100000"]),
+        (|v| v["settings"]["population"] = 0.into(), &["settings.population", "0"]),
+        (|v| v["settings"]["population"] = 1.into(), &["settings.population", "1"]),
+        (|v| v["settings"]["generations"] = 0.into(), &["settings.generations", "0"]),
+        (|v| v["settings"]["dv"] = (-5.0).into(), &["settings.dv", "-5"]),
+        (|v| v["version"] = 99.into(), &["version", "99"]),
+        (|v| v["settings"]["scenarios"] = serde_json::json!(["P4"]), &["scenarios", "P4", "P5"]),
+        (|v| v["settings"]["population"] = 6.into(), &["population = 4 in the saved state but 6"]),
+    ];
+    for (k, (edit, needles)) in cases.into_iter().enumerate() {
+        let copy = d.join(format!("edit{k}"));
+        std::fs::create_dir_all(&copy).unwrap();
+        let mut v = ck.clone();
+        edit(&mut v);
+        std::fs::write(copy.join("checkpoint.json"), serde_json::to_string(&v).unwrap()).unwrap();
+        assert_user_error(&["optimize", "--resume", s(&copy)], needles, Duration::from_secs(30));
+    }
+}
+
+// ---- 3: outputs never replace what they point at ----
+
+#[cfg(unix)]
+#[test]
+fn output_follows_symlinks_and_streams_into_fifos() {
+    let d = tmpdir("links");
+    let input = d.join("one.csv");
+    std::fs::write(&input, ONE_ROW).unwrap();
+    let args = |out: &Path| -> Vec<String> {
+        ["batch", "--input", s(&input), "--length", "5", "--run-in", "1", "--backend", "scalar", "--output", s(out)]
+            .iter()
+            .map(|a| a.to_string())
+            .collect()
+    };
+    // A symbolic link: the target is replaced, the link stays a link.
+    let target = d.join("target.csv");
+    std::fs::write(&target, "old\n").unwrap();
+    let link = d.join("link.csv");
+    std::os::unix::fs::symlink("target.csv", &link).unwrap();
+    let o = run(&strs(&args(&link)));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+    let written = std::fs::read_to_string(&target).unwrap();
+    assert!(written.starts_with("scenario,cx,cy,cz,speed,seed,wear_N"), "{written}");
+    assert!(temporaries(&d).is_empty(), "{:?}", temporaries(&d));
+    // A fifo: written into, streaming, and still a fifo afterwards.
+    let fifo = d.join("pipe");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let f2 = fifo.clone();
+    let reader = std::thread::spawn(move || std::fs::read_to_string(&f2).unwrap());
+    let o = run(&strs(&args(&fifo)));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got = reader.join().unwrap();
+    assert_eq!(got, written, "the fifo carried the same CSV");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "still a fifo");
+}
+
+// ---- 4: every size that drives memory or steps is bounded ----
+
+#[test]
+fn sizes_that_drive_memory_or_steps_are_bounded() {
+    let d = tmpdir("limits");
+    let cfg = |name: &str, text: &str| -> String {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let c = [
+        cfg("ts9.toml", "[track]\ntable_spacing = 1e-9\n"),
+        cfg("ts6.toml", "[track]\ntable_spacing = 1e-6\n"),
+        cfg("ls9.toml", "[track]\nlateral_spacing = 1e-9\n"),
+        cfg("ls6.toml", "[track]\nlateral_spacing = 1e-6\n"),
+        cfg("ss9.toml", "[safety]\nsample_spacing = 1e-9\n"),
+        cfg("ss6.toml", "[safety]\nsample_spacing = 1e-6\n"),
+        cfg("fc6.toml", "[safety]\ncutoff_hz = 1e-6\n"),
+        cfg("nyq.toml", "[safety]\ncutoff_hz = 1e6\n"),
+    ];
+    let limit = Duration::from_secs(20);
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (vec!["simulate", "--length", "1e12"], vec!["track.length", "1e12"]),
+        (vec!["simulate", "--run-in", "1e12"], vec!["track.run_in", "1e12", "1e7"]),
+        (vec!["simulate", "--dt", "1e-9"], vec!["integration.dt", "1e-9", "1e7"]),
+        (vec!["simulate", "--speed", "1e-300"], vec!["speed", "1e-300"]),
+        (vec!["simulate", "--config", &c[0]], vec!["track.table_spacing", "1e-9", "2e6"]),
+        (vec!["simulate", "--config", &c[1]], vec!["track.table_spacing", "1e-6"]),
+        (vec!["simulate", "--config", &c[2]], vec!["track.lateral_spacing", "1e-9"]),
+        (vec!["simulate", "--config", &c[3]], vec!["track.lateral_spacing", "1e-6"]),
+        (vec!["simulate", "--config", &c[4]], vec!["safety.sample_spacing", "1e-9"]),
+        (vec!["simulate", "--config", &c[5]], vec!["safety.sample_spacing", "1e-6"]),
+        (vec!["simulate", "--config", &c[6]], vec!["safety.cutoff_hz", "1e-6", "1e7"]),
+        (vec!["simulate", "--config", &c[7]], vec!["safety.cutoff_hz", "Nyquist", "250"]),
+    ];
+    for (args, needles) in &cases {
+        assert_user_error(args, needles, limit);
+    }
+    // The same values as batch columns: the row is named, no row runs.
+    let input = d.join("in.csv");
+    for (col, val, needle) in [
+        ("track.table_spacing", "1e-9", "track.table_spacing"),
+        ("track.lateral_spacing", "1e-6", "track.lateral_spacing"),
+        ("safety.sample_spacing", "1e-9", "safety.sample_spacing"),
+        ("safety.cutoff_hz", "1e-6", "safety.cutoff_hz"),
+        ("integration.dt", "1e-9", "integration.dt"),
+        ("track.length", "1e12", "track.length"),
+    ] {
+        std::fs::write(&input, format!("scenario,cx,cy,cz,speed,seed,{col}\nP5,1e5,1e3,1e5,25,1,{val}\n")).unwrap();
+        assert_user_error(&["batch", "--input", s(&input)], &["line 2", needle, val], limit);
+    }
+    // Many distinct seeds: the batch's tables are estimated and refused above 4 GiB
+    // (25 000 seeds × (2 × 6 176 + 619) nodes × 16 B ≈ 4.8 GiB), before any is built.
+    let mut big = String::from("scenario,cx,cy,cz,speed,seed\n");
+    for k in 0..25_000 {
+        big.push_str(&format!("P5,1e5,1e3,1e5,25,{k}\n"));
+    }
+    std::fs::write(&input, big).unwrap();
+    assert_user_error(&["batch", "--input", s(&input)], &["batch memory", "4 GiB"], Duration::from_secs(60));
+}
+
+// ---- 5: results reproducible byte for byte, resume bit-exact after a kill in the final writes ----
+
+#[test]
+fn results_are_byte_identical_after_a_kill_during_the_final_writes() {
+    let d = tmpdir("final");
+    let a = d.join("A");
+    let o = run(&strs(&opt_args(&a)));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = ["summary.json", "front.csv", "table4.md"];
+    let read = |dir: &Path, f: &str| std::fs::read(dir.join(f)).unwrap();
+    for (k, kill) in ["front.csv", "summary.json", "table4.md", "figure3.png.tmp"].iter().enumerate() {
+        let b = d.join(format!("B{k}"));
+        let o = run_env(&strs(&opt_args(&b)), &[("BOGIEOPT_TEST_ABORT_AFTER", kill)], Duration::from_secs(120)).unwrap();
+        assert!(!o.status.success(), "killed after {kill}");
+        let o = run(&["optimize", "--resume", s(&b)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        for f in files {
+            assert!(read(&a, f) == read(&b, f), "{f} differs after a kill after {kill} and --resume");
+        }
+        assert!(temporaries(&b).is_empty(), "left {:?}", temporaries(&b));
+    }
+    // Resuming a finished folder rewrites the same bytes; the timings live apart.
+    let o = run(&["optimize", "--resume", s(&a)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let b0 = d.join("B0");
+    for f in files {
+        assert!(read(&a, f) == read(&b0, f), "{f} differs after --resume of a finished run");
+    }
+    let t: serde_json::Value = serde_json::from_slice(&read(&a, "timings.json")).unwrap();
+    assert!(t["wall_time_s"].as_f64().unwrap() >= 0.0);
+    let sm: serde_json::Value = serde_json::from_slice(&read(&a, "summary.json")).unwrap();
+    assert!(sm.get("wall_time_s").is_none() && sm["scenarios"][0].get("seconds").is_none());
+}
+
+// ---- 6: an exclusive lock on --out ----
+
+#[test]
+fn a_second_run_into_a_locked_folder_is_refused() {
+    let d = tmpdir("lock");
+    let dir = d.join("D");
+    std::fs::create_dir_all(&dir).unwrap();
+    // Hold the lock as a live run would.
+    let f = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(dir.join(".bogieopt.lock")).unwrap();
+    f.try_lock().unwrap();
+    assert_user_error(&strs(&opt_args(&dir)), &["in use", s(&dir)], Duration::from_secs(20));
+    assert!(!dir.join("checkpoint.json").exists(), "the second run wrote nothing");
+    drop(f);
+    let o = run(&strs(&opt_args(&dir)));
+    assert!(o.status.success(), "unlocked: {}", stderr(&o));
+}
+
+// ---- 7: no leftovers, no lies ----
+
+#[test]
+fn temporaries_are_removed_and_nothing_stale_is_claimed() {
+    let d = tmpdir("leftover");
+    // Killed between writing a temporary and its rename: the temporary stays; --resume
+    // removes it.
+    let dir = d.join("D");
+    let o = run_env(&strs(&opt_args(&dir)), &[("BOGIEOPT_TEST_ABORT_AFTER", "checkpoint.json.tmp#3")], Duration::from_secs(120))
+        .unwrap();
+    assert!(!o.status.success());
+    assert_eq!(temporaries(&dir).len(), 1, "{:?}", temporaries(&dir));
+    let o = run(&["optimize", "--resume", s(&dir)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+    // A write that fails as on a full disk leaves no temporary and the old file intact.
+    let input = d.join("one.csv");
+    std::fs::write(&input, ONE_ROW).unwrap();
+    let out = d.join("out.csv");
+    std::fs::write(&out, "old\n").unwrap();
+    let o = run_env(
+        &["batch", "--input", s(&input), "--length", "5", "--run-in", "1", "--output", s(&out)],
+        &[("BOGIEOPT_TEST_FAIL_WRITE", "out.csv")],
+        Duration::from_secs(60),
+    )
+    .unwrap();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(s(&out)), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old\n");
+    assert!(temporaries(&d).is_empty(), "{:?}", temporaries(&d));
+    // Nothing feasible: no figure claimed, the stale one of an earlier run removed.
+    let nf = d.join("NF");
+    std::fs::create_dir_all(&nf).unwrap();
+    std::fs::write(nf.join("figure3.png"), "stale").unwrap();
+    let mut a = opt_args(&nf);
+    a.extend(["--wear-max", "1e-9", "--vmax", "25", "--vmin", "20"].iter().map(|x| x.to_string()));
+    let o = run(&strs(&a));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!nf.join("figure3.png").exists(), "stale figure removed");
+    let e = stderr(&o);
+    assert!(!e.contains("figure3.png,") && !e.contains("figure3.png}"), "{e}");
+}
+
+// ---- 8: output paths are checked before computing ----
+
+#[test]
+fn unwritable_outputs_are_refused_before_any_work() {
+    let d = tmpdir("paths");
+    let input = d.join("one.csv");
+    std::fs::write(&input, ONE_ROW).unwrap();
+    let missing = d.join("nodir").join("x.csv");
+    let file = d.join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("x.csv");
+    let limit = Duration::from_secs(10);
+    // The full-length run would take seconds; the refusal comes first.
+    assert_user_error(&["batch", "--input", s(&input), "--output", s(&missing)], &["--output", s(&missing)], limit);
+    assert_user_error(&["batch", "--input", s(&input), "--output", s(&under_file)], &["--output", s(&under_file)], limit);
+    assert_user_error(&["batch", "--input", s(&input), "--output", s(&d)], &["--output", "folder"], limit);
+    assert_user_error(&["simulate", "--trace", s(&missing)], &["--trace", s(&missing)], limit);
+    assert_user_error(&strs(&opt_args(&file.join("D"))), &["--out"], limit);
+    // A name of 249 characters is a valid name: its temporary must fit too.
+    let long = d.join("x".repeat(245) + ".csv");
+    let o = run(&["batch", "--input", s(&input), "--length", "5", "--run-in", "1", "--output", s(&long)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&long).unwrap().starts_with("scenario,"));
+}
+
+// ---- 10: exit statuses and messages ----
+
+#[test]
+fn batch_user_errors_exit_2_naming_the_column_and_value() {
+    let d = tmpdir("batcherr");
+    let input = d.join("in.csv");
+    let limit = Duration::from_secs(20);
+    for (col, a, b) in [("integration.dt", "0.0005", "0.001"), ("contact.grid_nx", "10", "12")] {
+        std::fs::write(&input, format!("scenario,cx,cy,cz,speed,seed,{col}\nP5,1e5,1e3,1e5,25,1,{a}\nP5,1e5,1e3,1e5,25,1,{b}\n"))
+            .unwrap();
+        assert_user_error(&["batch", "--input", s(&input), "--length", "5"], &["line 3", col, b], limit);
+    }
+    for (col, val) in [("contact.mu", "abc"), ("contact.grid_nx", "2.5"), ("contact.bound", "nope")] {
+        std::fs::write(&input, format!("scenario,cx,cy,cz,speed,seed,{col}\nP5,1e5,1e3,1e5,25,1,{val}\n")).unwrap();
+        let o = assert_user_error(&["batch", "--input", s(&input)], &["line 2", col, val], limit);
+        assert!(!stderr(&o).contains("malformed TOML"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_closed_pipe_ends_batch_quietly() {
+    let d = tmpdir("pipe");
+    let input = d.join("in.csv");
+    let mut text = String::from("scenario,cx,cy,cz,speed,seed\n");
+    for k in 0..2000 {
+        text.push_str(&format!("P5,1e5,1e3,1e5,25,{}\n", k % 2));
+    }
+    std::fs::write(&input, text).unwrap();
+    let mut child = Command::new(BIN)
+        .args(["batch", "--input", s(&input), "--length", "1", "--run-in", "0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // `| head -1`: read one line, close the pipe.
+    {
+        use std::io::BufRead;
+        let mut r = std::io::BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        r.read_line(&mut line).unwrap();
+        assert!(line.starts_with("scenario,"));
+    }
+    let o = child.wait_with_output().unwrap();
+    let e = stderr(&o);
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(o.status.code(), Some(0), "{e}");
+}
+
+// ---- 11: negative numbers get the option's own message ----
+
+#[test]
+fn negative_numbers_are_values_refused_by_their_option() {
+    let limit = Duration::from_secs(20);
+    for (flag, val) in [
+        ("--dt", "-1e-4"),
+        ("--seed", "-3"),
+        ("--length", "-1"),
+        ("--run-in", "-1"),
+        ("--threads", "-1"),
+        ("--lateral-amplitude", "-1"),
+        ("--irregularity", "-1"),
+    ] {
+        let o = assert_user_error(&["simulate", flag, val], &[flag, val], limit);
+        assert!(!stderr(&o).contains("unexpected argument"), "{flag}: {}", stderr(&o));
+    }
+}
+
+// ---- 12: CSV read as CSV ----
+
+#[test]
+fn csv_duplicates_are_refused_and_spreadsheet_csv_is_read() {
+    let d = tmpdir("csv");
+    let input = d.join("in.csv");
+    let limit = Duration::from_secs(20);
+    for header in ["scenario,cx,cy,cz,speed,seed,cx", "scenario,cx,cy,cz,speed,seed,contact.mu,contact.mu"] {
+        let extra = header.matches(',').count() - 5;
+        std::fs::write(&input, format!("{header}\nP5,1e5,1e3,1e5,25,1{}\n", ",0.2".repeat(extra))).unwrap();
+        assert_user_error(&["batch", "--input", s(&input)], &["twice"], limit);
+    }
+    // A spreadsheet's export: byte-order mark, quoted fields, CRLF. Same result as plain.
+    let plain = d.join("plain.csv");
+    std::fs::write(&plain, "scenario,cx,cy,cz,speed,seed,contact.mu\nP5,1e5,1e3,1e5,25,1,0.2\n").unwrap();
+    std::fs::write(&input, "\u{feff}\"scenario\",\"cx\",cy,cz,speed,seed,\"contact.mu\"\r\n\"P5\",\"1e5\",1e3,1e5,25,1,\"0.2\"\r\n")
+        .unwrap();
+    let go = |p: &Path| run(&["batch", "--input", s(p), "--length", "5", "--run-in", "1", "--backend", "scalar"]);
+    let (a, b) = (go(&plain), go(&input));
+    assert!(a.status.success() && b.status.success(), "{} {}", stderr(&a), stderr(&b));
+    assert_eq!(String::from_utf8_lossy(&a.stdout), String::from_utf8_lossy(&b.stdout));
+}
