@@ -136,7 +136,7 @@ fn rejected_commands_leave_an_interrupted_run_resumable() {
     let with = |extra: &[&str]| -> Vec<String> { base.iter().cloned().chain(extra.iter().map(|e| e.to_string())).collect() };
     // A start speed above the model's 150 m/s, and a lowest speed whose run would need
     // 4e305 steps (the search would also have reached 0 m/s).
-    assert_user_error(&strs(&with(&["--vmax", "1e6"])), &["--vmax", "1000000", "150"], Duration::from_secs(20));
+    assert_user_error(&strs(&with(&["--vmax", "1e6"])), &["--vmax", "1e6", "150"], Duration::from_secs(20));
     assert_user_error(&strs(&with(&["--vmin", "1e-300", "--wear-max", "1"])), &["--vmin", "1e-300"], Duration::from_secs(20));
     assert_eq!(std::fs::read(&ck_path).unwrap(), before, "the interrupted run's checkpoint is untouched");
     // --resume refuses flags that would change the run, accepts --threads.

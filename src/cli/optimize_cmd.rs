@@ -91,9 +91,13 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
         std::fs::read_to_string(&path).map_err(|e| usage(format!("--resume: cannot read {}: {e}", path.display())))?;
     let ck: Checkpoint = serde_json::from_str(&text)
         .map_err(|e| usage(format!("--resume: {} is not a checkpoint: {e}", path.display())))?;
+    if ck.version != crate::design::procedure::CHECKPOINT_VERSION {
+        crate::design::checkpoint::check_consistent(&ck)
+            .map_err(|e| usage(format!("--resume: {}: {e}", path.display())))?;
+    }
+    check_settings(&ck.settings, &ck.params, Origin::Checkpoint(&path))?;
     crate::design::checkpoint::check_consistent(&ck)
         .map_err(|e| usage(format!("--resume: {}: {e}", path.display())))?;
-    check_settings(&ck.settings, &ck.params, Origin::Checkpoint(&path))?;
     Ok(ck)
 }
 
