@@ -75,6 +75,11 @@ impl TrackCache {
         self.entries.is_empty()
     }
 
+    /// Table memory held, bytes.
+    pub fn bytes(&self) -> usize {
+        self.bytes
+    }
+
     /// The realisations of `wanted` (key, track parameters, length needed in m), built
     /// in parallel where missing or too short, in the order asked.
     fn get_all(&mut self, wanted: &[(TrackKey, &Track, f64)]) -> Result<Vec<Arc<TrackRealisation>>, SimError> {
@@ -154,15 +159,24 @@ pub fn build_batch(cands: &[Candidate], width: usize, cache: &mut TrackCache) ->
     // its candidates needs.
     let mut index: HashMap<TrackKey, usize> = HashMap::new();
     let mut wanted: Vec<(TrackKey, &Track, f64)> = Vec::new();
+    let mut owner: Vec<&crate::params::Params> = Vec::new();
     let mut track_of = Vec::with_capacity(cands.len());
     for c in cands {
         let key = TrackKey::new(&c.params.track, c.seed, c.realisation)?;
         let idx = *index.entry(key.clone()).or_insert_with(|| {
             wanted.push((key, &c.params.track, 0.0));
+            owner.push(&c.params);
             wanted.len() - 1
         });
         wanted[idx].2 = wanted[idx].2.max(c.track_length());
         track_of.push(idx);
+    }
+    // Refuse a batch whose tables and records would not fit (issue 11), before building.
+    {
+        use crate::params::limits;
+        let tables = wanted.iter().zip(&owner).map(|((_, _, len), p)| limits::track_bytes(p, *len)).sum();
+        let runs: Vec<_> = cands.iter().map(|c| limits::run_size(&c.params, c.speed)).collect();
+        limits::check_batch(tables, wanted.len(), &runs)?;
     }
     let tracks = cache.get_all(&wanted)?;
     let dt = p0.integration.dt;

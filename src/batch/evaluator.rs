@@ -45,6 +45,15 @@ impl std::fmt::Debug for Evaluator {
 impl Evaluator {
     /// An evaluator on `backend` with `threads` workers (None: one per core).
     pub fn new(backend: Backend, threads: Option<usize>) -> Result<Evaluator, SimError> {
+        Self::with_track_cache(backend, threads, DEFAULT_TRACK_CACHE_BYTES)
+    }
+
+    /// As [`Evaluator::new`], with a track cache bounded to `cache_bytes` of tables.
+    pub fn with_track_cache(
+        backend: Backend,
+        threads: Option<usize>,
+        cache_bytes: usize,
+    ) -> Result<Evaluator, SimError> {
         let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -55,7 +64,7 @@ impl Evaluator {
             threads,
             pool,
             isa: Isa::detect(),
-            cache: TrackCache::new(DEFAULT_TRACK_CACHE_BYTES),
+            cache: TrackCache::new(cache_bytes),
             block_candidates: DEFAULT_BLOCK_CANDIDATES,
         })
     }
