@@ -2,6 +2,10 @@
 //! in candidate-steps/s, for the scalar f64 reference and the SIMD f64/f32 backends, on
 //! 1 and 2 threads and batch sizes 1, 64, 1024 and 4096.
 //!
+//! `track_realisation` times one rail's vertical table for the paper's series (1000
+//! harmonics, Ωu = 2π rad/m) over 700 m at h = 0.1 m: the inverse-FFT path against the
+//! phasor recurrence it replaced.
+//!
 //! `BOGIEOPT_BENCH_QUICK=1` (CI) shortens every measurement and skips the large batches.
 
 use bogieopt::batch::{isa, run_batch, Backend, Batch, Isa};
@@ -112,5 +116,20 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_contact, bench_step);
+fn bench_track(c: &mut Criterion) {
+    use bogieopt::track::irregularity::{HarmonicProfile, VerticalPsd, DEFAULT_HARMONICS, DEFAULT_OMEGA_U};
+    use bogieopt::track::rng::{realisation_rng, Purpose};
+    let mut g = c.benchmark_group("track_realisation");
+    if quick() {
+        g.sample_size(10).measurement_time(Duration::from_millis(500)).warm_up_time(Duration::from_millis(200));
+    }
+    let psd = VerticalPsd::new(0.7930e-6);
+    let mut rng = realisation_rng(1, 0, Purpose::VerticalLeft);
+    let prof = HarmonicProfile::draw(&psd, DEFAULT_HARMONICS, DEFAULT_OMEGA_U, &mut rng);
+    g.bench_function("fft-700m", |b| b.iter(|| prof.tabulate(700.0, 0.1)));
+    g.bench_function("recurrence-700m", |b| b.iter(|| prof.tabulate_recurrence(700.0, 0.1)));
+    g.finish();
+}
+
+criterion_group!(benches, bench_contact, bench_step, bench_track);
 criterion_main!(benches);

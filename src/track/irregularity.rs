@@ -40,7 +40,7 @@ pub const DEFAULT_GRID_SPACING: f64 = 0.1;
 pub const DEFAULT_LATERAL_AMPLITUDE: f64 = 1e-3;
 /// Default lateral sample spacing Δs_y, m (SPEC §3 decision).
 pub const DEFAULT_LATERAL_SPACING: f64 = 1.0;
-/// Nodes between exact re-anchorings of the rotation recurrence (see [`HarmonicProfile::tabulate`]).
+/// Nodes between exact re-anchorings of the rotation recurrence (see [`HarmonicProfile::tabulate_recurrence`]).
 pub const REANCHOR_NODES: usize = 256;
 
 /// Errors of the track input layer.
@@ -272,6 +272,68 @@ impl HarmonicProfile {
 
     /// Tabulates u and the analytic u' at `x_k = k h`, `k = 0..=K`, `K = ceil(length/h)`.
     ///
+    /// When the harmonics are `Ω_n = n ΔΩ` (as [`Self::draw`] makes them) and the grid closes
+    /// the period, `M = 2π/(ΔΩ h)` an integer (10 000 for the defaults), the series on the
+    /// grid is an inverse DFT of size M: `u_k = √2 Re Σ_n a_n e^{iθ_n} e^{2πi nk/M}`, and
+    /// `u'_k` the same with coefficients `i Ω_n √2 a_n e^{iθ_n}`. Both are real sequences, so
+    /// they come from one complex inverse FFT of the Hermitian spectra packed as
+    /// `U + i D` (see [`fft_table`]). Otherwise (M not an integer to within rounding, too
+    /// large, or too few nodes per period for the N harmonics), the phasor recurrence
+    /// [`Self::tabulate_recurrence`] builds the same table.
+    ///
+    /// Both agree with [`Self::eval_direct`] to 1e-12 of the RMS of u and of u' over 700 m
+    /// (tests `fft_matches_direct`, `recurrence_matches_direct`). Cost on one core of the
+    /// development machine (bench `track_realisation`): the FFT path about 0.1 ms for the
+    /// paper's 1000 harmonics over 700 m at h = 0.1 m, the recurrence 6–10 ms.
+    ///
+    /// The FFT is rustfft's *scalar* planner: plain f64 arithmetic whose order does not
+    /// depend on the CPU's instruction set (the SSE/AVX planners would give other last bits
+    /// on other CPUs), so a table is bit-reproducible wherever the system libm's `sin_cos`
+    /// (the phases e^{iθ_n}) agrees.
+    pub fn tabulate(&self, length: f64, h: f64) -> HermiteTable {
+        let nodes = grid_nodes(length, h);
+        match self.dft_size(h, nodes) {
+            Some(m) => fft_table(self, m, nodes, h),
+            None => self.tabulate_recurrence(length, h),
+        }
+    }
+
+    /// The DFT size M that makes [`Self::tabulate`]'s inverse FFT exact on a grid of spacing
+    /// h, or `None` where the recurrence must be used:
+    /// - the harmonics must be exactly `Ω_n = n · Ω_1` (bit for bit, as `draw` makes them);
+    /// - `2π/(Ω_1 h)` must be an integer M to within 8 ulp: a relative mismatch δ shifts the
+    ///   phase of harmonic n at node k by `2π n k δ / M`, below 1e-13 rad over 700 m at δ = 2e-15;
+    /// - every harmonic below the Nyquist index, `2 (N − 1) < M` (harmonic n and M − n would
+    ///   alias, and n = M/2 has no Hermitian partner);
+    /// - `M ≤ 2^22` and `M ≤ 16 · max(nodes, 2N)`, so the transform is never much larger
+    ///   than the table it fills (beyond one period the table repeats: node k is `k mod M`).
+    pub fn dft_size(&self, h: f64, nodes: usize) -> Option<usize> {
+        let n = self.omega.len();
+        if n < 2 || self.amplitude.len() != n || self.phase.len() != n {
+            return None;
+        }
+        let d = self.omega[1];
+        if !(d > 0.0 && d.is_finite()) || self.omega.iter().enumerate().any(|(k, &w)| w != k as f64 * d) {
+            return None;
+        }
+        let mf = TAU / (d * h);
+        if !(mf.is_finite() && mf >= 2.0 && mf <= (1u64 << 22) as f64) {
+            return None;
+        }
+        let m = mf.round();
+        if (mf - m).abs() > 8.0 * f64::EPSILON * m {
+            return None;
+        }
+        let m = m as usize;
+        if 2 * (n - 1) >= m || m > 16 * nodes.max(2 * n) {
+            return None;
+        }
+        Some(m)
+    }
+
+    /// The phasor-recurrence tabulation, used by [`Self::tabulate`] where no exact DFT size
+    /// exists (and kept as a second, independent reference for tests and the bench).
+    ///
     /// Each harmonic's phasor `z_k = exp(i(Ω x_k + θ))` advances by one complex multiplication
     /// `z_{k+1} = z_k · exp(iΩh)` instead of a `sin_cos` per node, and is re-anchored with an
     /// exact `sin_cos` every [`REANCHOR_NODES`] nodes so rounding cannot accumulate. Error bound
@@ -284,14 +346,14 @@ impl HarmonicProfile {
     /// ~4000 rad ≈ 2e-13 rad at 600 m), so the two are equally accurate: measured over 600 m,
     /// A_paper, N = 1000, they differ by 3e-14 of the RMS of u and 4e-13 of the RMS of u'
     /// (u' weights the short wavelengths, whose phases carry that argument rounding); test
-    /// `recurrence_matches_direct` holds both to 1e-12. Cost: 6 ms for 600 m at h = 0.1 m
+    /// `recurrence_matches_direct` holds both to 1e-12. Cost: 6–10 ms for 700 m at h = 0.1 m
     /// against 150 ms for direct `sin_cos` (one core of the development machine).
     ///
     /// Four harmonics advance together in the node loop: their recurrences are independent
     /// chains, which the CPU overlaps (the dependency chain of one is the bottleneck otherwise).
     /// The summation order is fixed, so the table is bit-reproducible on one platform; across
     /// platforms `sin_cos` comes from the system libm and may differ in the last bit.
-    pub fn tabulate(&self, length: f64, h: f64) -> HermiteTable {
+    pub fn tabulate_recurrence(&self, length: f64, h: f64) -> HermiteTable {
         let nodes = grid_nodes(length, h);
         let mut value = vec![0.0; nodes];
         let mut slope = vec![0.0; nodes];
@@ -346,6 +408,47 @@ impl HarmonicProfile {
         }
         HermiteTable::new(0.0, h, value, slope)
     }
+}
+
+/// The table of `prof` on `nodes` nodes of spacing h from one inverse FFT of size `m`
+/// (`m` from [`HarmonicProfile::dft_size`]).
+///
+/// With `c_n = √2 a_n e^{iθ_n}` and `d_n = i Ω_n c_n`, `u_k = Re Σ_n c_n w^{nk}` and
+/// `u'_k = Re Σ_n d_n w^{nk}`, `w = e^{2πi/M}`. A real sequence `Re Σ_n c_n w^{nk}` is the
+/// inverse DFT of the Hermitian spectrum `U[n] = c_n/2, U[M−n] = conj(c_n)/2` (`U[0] = Re c_0`),
+/// so the inverse DFT of `Z = U + i D` is `u_k + i u'_k`: real part the value, imaginary
+/// part the slope. Node k ≥ M repeats node k mod M (the series has period M h).
+fn fft_table(prof: &HarmonicProfile, m: usize, nodes: usize, h: f64) -> HermiteTable {
+    use rustfft::num_complex::Complex64;
+    let mut z = vec![Complex64::new(0.0, 0.0); m];
+    for (n, ((&w, &a), &p)) in prof.omega.iter().zip(&prof.amplitude).zip(&prof.phase).enumerate() {
+        if a == 0.0 {
+            continue;
+        }
+        let (s, c) = p.sin_cos();
+        let cn = Complex64::new(SQRT_2 * a * c, SQRT_2 * a * s);
+        if n == 0 {
+            // Ω_0 = 0: a constant, no slope.
+            z[0] += Complex64::new(cn.re, 0.0);
+            continue;
+        }
+        let dn = Complex64::new(-w * cn.im, w * cn.re); // i Ω_n c_n
+        let i = Complex64::new(0.0, 1.0);
+        // Z[n] += c_n/2 + i d_n/2, Z[M−n] += conj(c_n)/2 + i conj(d_n)/2.
+        z[n] += (cn + i * dn) * 0.5;
+        z[m - n] += (cn.conj() + i * dn.conj()) * 0.5;
+    }
+    FFT_PLANNER.with(|planner| planner.borrow_mut().plan_fft_inverse(m).process(&mut z));
+    let value = (0..nodes).map(|k| z[k % m].re).collect();
+    let slope = (0..nodes).map(|k| z[k % m].im).collect();
+    HermiteTable::new(0.0, h, value, slope)
+}
+
+thread_local! {
+    /// One scalar planner per thread: plans (twiddles) are cached per size, so building many
+    /// realisations of one size plans once.
+    static FFT_PLANNER: std::cell::RefCell<rustfft::FftPlannerScalar<f64>> =
+        std::cell::RefCell::new(rustfft::FftPlannerScalar::new());
 }
 
 /// Node count of a grid of spacing h covering [0, length]: `ceil(length/h) + 1`, at least 2.
@@ -501,24 +604,92 @@ mod tests {
         assert!((a[7] - a7).abs() <= 1e-16 * a7);
     }
 
-    #[test]
-    fn recurrence_matches_direct() {
-        // Over 600 m (2.3 re-anchoring blocks in and beyond), tabulated nodes agree with direct
-        // cosines to 1e-12 of the RMS of u (resp. u'); the bound in `tabulate` is the reason.
-        let psd = VerticalPsd::new(Amplitude::A_HIGH);
-        let mut rng = realisation_rng(5, 0, Purpose::VerticalLeft);
-        let prof = HarmonicProfile::draw(&psd, 1000, TAU, &mut rng);
-        let table = prof.tabulate(600.0, 0.1);
+    /// Largest node error of `table` against the direct sum, as fractions of the RMS of u and
+    /// of u' (every 7th node, so every residue mod 7 of the block and period structure).
+    fn error_vs_direct(prof: &HarmonicProfile, table: &HermiteTable, h: f64) -> (f64, f64) {
         let rms_u = prof.amplitude.iter().map(|a| a * a).sum::<f64>().sqrt();
         let rms_du = prof.amplitude.iter().zip(&prof.omega).map(|(a, w)| (a * w).powi(2)).sum::<f64>().sqrt();
         let (mut eu, mut ed) = (0.0f64, 0.0f64);
         for k in (0..table.len()).step_by(7) {
-            let (u, du) = prof.eval_direct(k as f64 * 0.1);
+            let (u, du) = prof.eval_direct(k as f64 * h);
             eu = eu.max((table.value[k] - u).abs());
             ed = ed.max((table.slope[k] - du).abs());
         }
-        assert!(eu < 1e-12 * rms_u, "value error {:e} of RMS", eu / rms_u);
-        assert!(ed < 1e-12 * rms_du, "slope error {:e} of RMS", ed / rms_du);
+        (eu / rms_u, ed / rms_du)
+    }
+
+    fn paper_profile(level: f64, seed: u64) -> HarmonicProfile {
+        let mut rng = realisation_rng(seed, 0, Purpose::VerticalLeft);
+        HarmonicProfile::draw(&VerticalPsd::new(level), 1000, TAU, &mut rng)
+    }
+
+    #[test]
+    fn fft_matches_direct() {
+        // The paper's series (1000 harmonics, Ωu = 2π rad/m) over 700 m at h = 0.1 m: the
+        // inverse FFT of size 2π/(ΔΩ h) = 10 000 equals the direct sum to 1e-12 of the RMS,
+        // value and slope (direct evaluation carries ≈ 1e-13 rad of argument rounding itself).
+        for (level, seed) in [(Amplitude::A_HIGH, 5), (Amplitude::A_PAPER, 11)] {
+            let prof = paper_profile(level, seed);
+            assert_eq!(prof.dft_size(0.1, 7001), Some(10_000));
+            let table = prof.tabulate(700.0, 0.1);
+            assert_eq!(table.len(), 7001);
+            let (eu, ed) = error_vs_direct(&prof, &table, 0.1);
+            assert!(eu < 1e-12, "value error {eu:e} of RMS");
+            assert!(ed < 1e-12, "slope error {ed:e} of RMS");
+        }
+    }
+
+    #[test]
+    fn fft_table_repeats_beyond_one_period() {
+        // 2500 m at h = 0.1 m needs 25 001 nodes from a period of 10 000: nodes past the period
+        // are the series there (it is periodic), checked against the direct sum.
+        let prof = paper_profile(Amplitude::A_PAPER, 3);
+        let table = prof.tabulate(2500.0, 0.1);
+        assert_eq!(table.len(), 25_001);
+        assert_eq!(table.value[12_345], table.value[2345]);
+        let rms_u = prof.amplitude.iter().map(|a| a * a).sum::<f64>().sqrt();
+        for k in [10_000usize, 17_777, 25_000] {
+            let (u, _) = prof.eval_direct(k as f64 * 0.1);
+            // Direct evaluation at 2500 m carries ≈ 4 times the argument rounding of 700 m.
+            assert!((table.value[k] - u).abs() < 1e-11 * rms_u, "node {k}");
+        }
+    }
+
+    #[test]
+    fn recurrence_matches_direct() {
+        // Over 700 m (2.7 re-anchoring blocks in and beyond), tabulated nodes agree with direct
+        // cosines to 1e-12 of the RMS of u (resp. u'); the bound in `tabulate_recurrence` is
+        // the reason.
+        let prof = paper_profile(Amplitude::A_HIGH, 5);
+        let table = prof.tabulate_recurrence(700.0, 0.1);
+        let (eu, ed) = error_vs_direct(&prof, &table, 0.1);
+        assert!(eu < 1e-12, "value error {eu:e} of RMS");
+        assert!(ed < 1e-12, "slope error {ed:e} of RMS");
+    }
+
+    #[test]
+    fn fft_and_recurrence_agree() {
+        let prof = paper_profile(Amplitude::A_PAPER, 8);
+        let (a, b) = (prof.tabulate(700.0, 0.1), prof.tabulate_recurrence(700.0, 0.1));
+        let rms_u = prof.amplitude.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let worst = a.value.iter().zip(&b.value).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-12 * rms_u, "{:e}", worst / rms_u);
+    }
+
+    #[test]
+    fn no_exact_dft_size_falls_back_to_the_recurrence() {
+        let prof = paper_profile(Amplitude::A_PAPER, 2);
+        // h = 0.0937 m: 2π/(ΔΩ h) = 10 672.35…, not an integer.
+        assert_eq!(prof.dft_size(0.0937, 7472), None);
+        assert_eq!(prof.tabulate(700.0, 0.0937), prof.tabulate_recurrence(700.0, 0.0937));
+        // h = 0.4 m: M = 2500 > 2 (N − 1) = 1998, exact; h = 1 m: M = 1000, the harmonics
+        // above n = 500 would alias onto those below.
+        assert_eq!(prof.dft_size(0.4, 1751), Some(2500));
+        assert_eq!(prof.dft_size(1.0, 701), None);
+        // Harmonics not on one spacing.
+        let mut odd = prof.clone();
+        odd.omega[7] += 1e-9;
+        assert_eq!(odd.dft_size(0.1, 7001), None);
     }
 
     #[test]
