@@ -9,8 +9,16 @@
 //! ```text
 //! p_x −= (ξ/L1 − φ y/L3) h
 //! p_y −= (η/L2 + φ x_m/L3) h          x_m: midpoint of the marched interval
-//! if |p| > μ p_n(x, y): p ← p μ p_n/|p|   (a per-lane select; the scale in f32)
+//! if |p| > μ p_n(x, y): p ← p μ p_n/|p|   (a per-lane select)
 //! ```
+//!
+//! The march runs on tractions normalised by the bound scale `τ = μ · peak · N/(ab)` (Pa),
+//! `P = p/τ`, so that the bound of a cell is its grid constant `shape` (and its square a grid
+//! constant too): no per-lane bound in the cell loop. `1/|P|` is [`Lane::rsqrt`] (a
+//! bit-level estimate and Newton steps, no divide and no square root), the force sums are
+//! taken per strip as `Σ P` and scaled by the element area once, and τ multiplies the three
+//! forces at the end. See [`Common::new`] for the guards that keep every finite creepage,
+//! however large, saturated (and every lane finite).
 //!
 //! With element-centred tractions the force sums are exact in x in the linear limit, so
 //! the only discretisation error left there is the midpoint rule across the strips:
@@ -37,6 +45,8 @@ pub struct Grid {
     pub shat: Vec<f64>,
     /// Bound shape per cell, row-major [j * nx + k]: (1 − x̂² − ŷ²) or its square root.
     pub shape: Vec<f64>,
+    /// `shape²` per cell (the saturation test compares |P|² with it).
+    pub shape_sq: Vec<f64>,
     /// Peak of the bound as a multiple of N/(ab): 2/π (parabolic) or 3/(2π) (elliptic).
     pub peak: f64,
 }
@@ -61,7 +71,8 @@ impl Grid {
             Bound::Parabolic => 2.0 / std::f64::consts::PI,
             Bound::Elliptic => 1.5 / std::f64::consts::PI,
         };
-        Grid { nx, ny, bound, yhat, shat, shape, peak }
+        let shape_sq = shape.iter().map(|s| s * s).collect();
+        Grid { nx, ny, bound, yhat, shat, shape, shape_sq, peak }
     }
 
     /// Normalised centre of element k of a strip, as a fraction of the strip half-length.
@@ -107,10 +118,34 @@ pub struct CreepForces<L: Lane> {
 }
 
 /// Strips marched together. The traction march along a strip is a serial chain (each
-/// element starts from the previous element's saturated traction, through a square root
-/// and a division), so one strip at a time is latency-bound; independent strips side by
-/// side keep the vector units busy.
+/// element starts from the previous element's saturated traction, through a reciprocal
+/// square root), so one strip at a time is latency-bound; independent strips side by side
+/// keep the vector units busy.
 pub const STRIPS_AT_ONCE: usize = 5;
+
+/// Creepage magnitude above which a problem is scaled down before any rate is formed:
+/// `max(|ξ|, |η|, |φ|·1 m)` beyond the fourth root of the lane precision's largest value
+/// (1.2e77 in f64, 1.4e9 in f32) is brought to it, all three by one factor, so the direction
+/// of every traction increment is kept. This only keeps `ξ/(L1 τ')` finite (for L1 ≥ 1e-18 m/Pa,
+/// a ≥ 0.1 µm); [`INCREMENT_GUARD`] then bounds the increments. At 1.4e9 the increment of an
+/// element exceeds its bound 1e5 times or more even for a small, heavily loaded contact
+/// (τ = 1e10 Pa), so the f32 lanes are at full sliding to within 1e-5 there.
+#[inline(always)]
+pub fn creep_guard<L: Lane>() -> f64 {
+    L::MAX.sqrt().sqrt()
+}
+
+/// Largest normalised traction increment over a strip, `R = 2a Σ|rate|/τ` (see
+/// [`Common::new`]): problems beyond it are scaled to it, which keeps `|P|² ≤ (1 + 1e15)²`
+/// finite in f32. It binds only where τ is tiny (a nearly unloaded contact); there too every
+/// element slides to within 1e-15/`(fraction of R reached)`.
+pub const INCREMENT_GUARD: f64 = 1e15;
+
+/// Smallest bound scale τ used to normalise, Pa. A contact whose traction bound τ is below
+/// 1e-10 Pa (a load of order 1e-15 N) is normalised as if τ were 1e-10 Pa: its forces still
+/// scale with the true τ (zero for N = 0 or μ = 0), and saturate correctly, only its
+/// (immeasurably small) adhesion part is scaled by τ/1e-10.
+pub const TAU_FLOOR: f64 = 1e-10;
 
 /// FASTSIM over one lane value (one problem per lane). No allocation, fixed loop bounds.
 #[inline(always)]
@@ -127,31 +162,80 @@ pub fn fastsim<L: Lane>(grid: &Grid, p: &TangentialProblem<L>) -> CreepForces<L>
         strips::<L, 1>(grid, p, &c, j, &mut f);
         j += 1;
     }
-    f
+    // Back from normalised tractions to newtons.
+    CreepForces { fx: f.fx * c.tau, fy: f.fy * c.tau, mz: f.mz * c.tau }
 }
 
 /// Per-problem quantities shared by all strips.
 struct Common<L: Lane> {
     inv_nx: f64,
     dy: L,
-    bound_scale: L,
-    xi_l1: L,
-    eta_l2: L,
-    phi_l3: L,
+    /// Bound scale τ = μ · peak · N/(ab), Pa: the bound of a cell is τ · shape.
+    tau: L,
+    /// Normalised creepage rates ξ/(L1 τ'), η/(L2 τ'), φ/(L3 τ'), 1/m and 1/m².
+    kx: L,
+    ky: L,
+    kphi: L,
 }
 
 impl<L: Lane> Common<L> {
+    /// The bound scale and the normalised rates, with two guards applied as selects (a lane
+    /// within them is multiplied by exactly 1, so its bits do not change):
+    /// 1. creepages beyond [`creep_guard`] are scaled to it (so no rate overflows);
+    /// 2. the normalised increment bound `R = 2a (|kx| + |ky| + |kphi| (a + b))` is scaled to
+    ///    at most [`INCREMENT_GUARD`] (so no |P|² overflows, in f32 either).
+    ///
+    /// Both scale ξ, η, φ by one factor, so the direction of every element's increment is
+    /// kept, and both act only where every element is far beyond its bound, where FASTSIM
+    /// gives full sliding along the increment: any finite creepage saturates.
     #[inline(always)]
     fn new(grid: &Grid, p: &TangentialProblem<L>) -> Self {
-        Common {
-            inv_nx: 1.0 / grid.nx as f64,
-            dy: p.b * L::splat(2.0 / grid.ny as f64),
-            // Traction bound μ p_n = μ · peak · N/(ab) · shape.
-            bound_scale: p.mu * L::splat(grid.peak) * p.normal / (p.a * p.b),
-            xi_l1: p.xi / p.l1,
-            eta_l2: p.eta / p.l2,
-            phi_l3: p.spin / p.l3,
-        }
+        let one = L::splat(1.0);
+        let tau = p.mu * L::splat(grid.peak) * p.normal / (p.a * p.b);
+        let norm = tau.max(L::splat(TAU_FLOOR));
+        let m0 = p.xi.abs().max(p.eta.abs()).max(p.spin.abs());
+        let guard = L::splat(creep_guard::<L>());
+        let s1 = L::select(m0.gt(guard), guard / m0, one);
+        let mut kx = p.xi * s1 / (p.l1 * norm);
+        let mut ky = p.eta * s1 / (p.l2 * norm);
+        let mut kphi = p.spin * s1 / (p.l3 * norm);
+        let r = (kx.abs() + ky.abs() + kphi.abs() * (p.a + p.b)) * (p.a + p.a);
+        let limit = L::splat(INCREMENT_GUARD);
+        let s2 = L::select(r.gt(limit), limit / r, one);
+        kx *= s2;
+        ky *= s2;
+        kphi *= s2;
+        Common { inv_nx: 1.0 / grid.nx as f64, dy: p.b * L::splat(2.0 / grid.ny as f64), tau, kx, ky, kphi }
+    }
+}
+
+/// Per-strip running state of the march: normalised traction and the three sums.
+#[derive(Clone, Copy)]
+struct Strip<L: Lane> {
+    px: L,
+    py: L,
+    /// Σ P_x, Σ P_y and Σ x̂_c P_y over the strip's elements (x̂_c: centre / strip half-length).
+    sx: L,
+    sy: L,
+    sxy: L,
+}
+
+impl<L: Lane> Strip<L> {
+    /// One element: add the increment, saturate, sum. Saturation test on squares against the
+    /// grid constant shape²; q > shape² > 0 makes `rsqrt` safe, and unsaturated lanes are
+    /// scaled by exactly 1 (a select, not a branch).
+    #[inline(always)]
+    fn element(&mut self, ix: L, iy: L, shape: f64, shape_sq: f64, xc_frac: f64) {
+        self.px -= ix;
+        self.py -= iy;
+        let q = self.px * self.px + self.py * self.py;
+        let sat = q.gt(L::splat(shape_sq));
+        let scale = L::select(sat, L::splat(shape) * q.rsqrt(), L::splat(1.0));
+        self.px *= scale;
+        self.py *= scale;
+        self.sx += self.px;
+        self.sy += self.py;
+        self.sxy += self.py * L::splat(xc_frac);
     }
 }
 
@@ -167,54 +251,49 @@ fn strips<L: Lane, const G: usize>(
 ) {
     let nx = grid.nx;
     let inv_nx = c.inv_nx;
-    let one = L::splat(1.0);
     let zero = L::zero();
+    let half = L::splat(0.5);
     let mut y = [zero; G];
     let mut aj = [zero; G];
-    let mut area = [zero; G];
-    let mut cx = [zero; G];
-    let mut px = [zero; G];
-    let mut py = [zero; G];
-    let mut fx = [zero; G];
-    let mut fy = [zero; G];
-    let mut mz = [zero; G];
+    let mut hf = [zero; G];
+    let mut ix = [zero; G];
+    let mut ay = [zero; G];
+    let mut by = [zero; G];
+    let mut st = [Strip { px: zero, py: zero, sx: zero, sy: zero, sxy: zero }; G];
     for g in 0..G {
         let j = j0 + g;
         y[g] = p.b * L::splat(grid.yhat[j]);
         aj[g] = p.a * L::splat(grid.shat[j]);
-        area[g] = aj[g] * L::splat(2.0 * inv_nx) * c.dy;
-        // The x-creepage term is constant along a strip.
-        cx[g] = c.xi_l1 - c.phi_l3 * y[g];
+        // Centre-to-centre step h = 2a_j/nx; the first element is reached by half a step.
+        hf[g] = aj[g] * L::splat(2.0 * inv_nx);
+        // Increments over a whole step: x constant along the strip, y linear in the midpoint
+        // x_m = a_j · xm_frac of the marched interval: (ky + kphi x_m) h = ay + by · xm_frac.
+        ix[g] = (c.kx - c.kphi * y[g]) * hf[g];
+        ay[g] = c.ky * hf[g];
+        by[g] = c.kphi * aj[g] * hf[g];
     }
-    for k in 0..nx {
-        // Marched interval: leading edge -> first centre (half step), then centre to centre.
-        let (h_frac, xm_frac) =
-            if k == 0 { (inv_nx, 1.0 - 0.5 * inv_nx) } else { (2.0 * inv_nx, 1.0 - 2.0 * k as f64 * inv_nx) };
+    // Element 0: half a step (×0.5, exact) to its centre, midpoint 1 − inv_nx/2.
+    let xm0 = 1.0 - 0.5 * inv_nx;
+    for g in 0..G {
+        let k = (j0 + g) * nx;
+        let iy = (ay[g] + by[g] * L::splat(xm0)) * half;
+        st[g].element(ix[g] * half, iy, grid.shape[k], grid.shape_sq[k], Grid::centre(0, nx));
+    }
+    for k in 1..nx {
+        let xm_frac = 1.0 - 2.0 * k as f64 * inv_nx;
         let xc_frac = Grid::centre(k, nx);
         for g in 0..G {
-            let h = aj[g] * L::splat(h_frac);
-            let xm = aj[g] * L::splat(xm_frac);
-            let xc = aj[g] * L::splat(xc_frac);
-            px[g] -= cx[g] * h;
-            py[g] -= (c.eta_l2 + c.phi_l3 * xm) * h;
-            let bound = c.bound_scale * L::splat(grid.shape[(j0 + g) * nx + k]);
-            // Saturation test on squares; q > bound² >= 0 implies q > 0, so the division
-            // is safe. Unsaturated lanes are scaled by exactly 1 (a select, not a branch).
-            // The scale μ p_n/|p| itself is computed in f32 (`Lane::div_sqrt_f32`).
-            let q = px[g] * px[g] + py[g] * py[g];
-            let sat = q.gt(bound * bound);
-            let scale = L::select(sat, L::div_sqrt_f32(bound, q), one);
-            px[g] *= scale;
-            py[g] *= scale;
-            fx[g] += px[g] * area[g];
-            fy[g] += py[g] * area[g];
-            mz[g] += (xc * py[g] - y[g] * px[g]) * area[g];
+            let cell = (j0 + g) * nx + k;
+            let iy = ay[g] + by[g] * L::splat(xm_frac);
+            st[g].element(ix[g], iy, grid.shape[cell], grid.shape_sq[cell], xc_frac);
         }
     }
     for g in 0..G {
-        f.fx += fx[g];
-        f.fy += fy[g];
-        f.mz += mz[g];
+        // Element area 2a_j/nx · Δy; Mz = Σ (x_c P_y − y P_x) ΔA with x_c = a_j x̂_c.
+        let area = hf[g] * c.dy;
+        f.fx += st[g].sx * area;
+        f.fy += st[g].sy * area;
+        f.mz += (aj[g] * st[g].sxy - y[g] * st[g].sx) * area;
     }
 }
 

@@ -3,7 +3,9 @@
 //! The contact, right-hand-side, RK4 and objective kernels are generic over [`Lane`]:
 //! a value that holds one number per candidate of a lockstep chunk. `f64` is the lane
 //! type of width 1 and *is* the scalar reference; [`simd::F64x8`] and [`simd::F32x16`]
-//! are the SIMD instantiations (see `crate::batch`). A kernel never branches on a lane
+//! are the SIMD instantiations (see `crate::batch`). `f32` (width 1, module [`scalar_f32`])
+//! is the CPU twin of the GPU shader: every operation in f32, the same per-lane arithmetic as
+//! [`simd::F32x16`], so the two agree bit for bit. A kernel never branches on a lane
 //! value: saturation, contact loss and finished lanes are [`Lane::select`]s.
 //!
 //! Rules that keep the SIMD f64 lanes bit-identical to the scalar f64 reference:
@@ -11,9 +13,14 @@
 //! kernels (all correctly rounded or exact in IEEE 754, so the same in every lane), no
 //! fused multiply-add, and the one transcendental function (`cbrt`) is our own
 //! arithmetic implementation ([`cbrt_portable`]) applied per lane, never a libm call whose
-//! bits could differ between a scalar and a vector build.
+//! bits could differ between a scalar and a vector build. FASTSIM's Coulomb projection needs
+//! `1/sqrt(q)`, which [`rsqrt_f64`] / [`rsqrt_f32`] compute from a bit-level estimate and
+//! Newton steps (multiplications only), again the same in every lane.
 
+pub mod scalar_f32;
 pub mod simd;
+
+pub use scalar_f32::{cbrt_f32, rsqrt_f32};
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -39,6 +46,8 @@ pub trait Lane:
     const WIDTH: usize;
     /// Precision of the arithmetic, for reports ("f64", "f32").
     const PRECISION: &'static str;
+    /// Largest finite value of that precision, as f64 (guards against overflow use it).
+    const MAX: f64;
 
     fn splat(v: f64) -> Self;
     /// Builds a lane value from one f64 per lane (a gather).
@@ -76,13 +85,14 @@ pub trait Lane:
     fn cbrt(self) -> Self {
         self.map(cbrt_portable)
     }
-    /// `num / sqrt(den)` evaluated in f32 and returned in the lane type: FASTSIM's
-    /// Coulomb projection scale. In f32 it costs a quarter of the f64 divide + square root
-    /// in vector units (`vdivpd` + `vsqrtpd` on 8 lanes ≈ 40 cycles), and a relative error
-    /// of a few 1e-7 in that one factor is far below FASTSIM's own discretisation error
-    /// (≈ 1 % at 10×10). Every lane type uses this same f32 formula, so the scalar and SIMD
-    /// f64 instantiations still agree bit for bit.
-    fn div_sqrt_f32(num: Self, den: Self) -> Self;
+    /// `1/sqrt(self)` for positive, finite, normal lane values, from a bit-level estimate
+    /// and Newton steps ([`rsqrt_f64`]: relative error below 4e-11; [`rsqrt_f32`]: below 6e-6).
+    /// FASTSIM's Coulomb projection scale. Multiplications and one integer subtraction only:
+    /// it vectorises, costs less than a divide and a square root in vector units
+    /// (`vdivpd` + `vsqrtpd` on 8 lanes ≈ 40 cycles), and gives the same bits in every lane
+    /// of one precision. Zero, negative and non-finite inputs give a finite or NaN value
+    /// that callers discard with a select.
+    fn rsqrt(self) -> Self;
     #[inline(always)]
     fn powf_3_2(self) -> Self {
         self * self.sqrt()
@@ -130,6 +140,7 @@ impl Lane for f64 {
     type Mask = bool;
     const WIDTH: usize = 1;
     const PRECISION: &'static str = "f64";
+    const MAX: f64 = f64::MAX;
 
     #[inline(always)]
     fn splat(v: f64) -> Self {
@@ -213,9 +224,23 @@ impl Lane for f64 {
         f64::is_finite(self)
     }
     #[inline(always)]
-    fn div_sqrt_f32(num: Self, den: Self) -> Self {
-        ((num as f32) / (den as f32).sqrt()) as f64
+    fn rsqrt(self) -> Self {
+        rsqrt_f64(self)
     }
+}
+
+/// `1/sqrt(x)` for positive, finite, normal x: the bit-level estimate
+/// `0x5fe6eb50c7b537a9 − bits/2` (Lomont's f64 constant, relative error below 3.5 %) and
+/// three Newton steps `y ← y (3/2 − x/2 · y²)`, each squaring the relative error (with a
+/// factor 3/2): 3.5e-2 → 1.8e-3 → 4.7e-6 → 3.3e-11, always from below. Plain multiplications
+/// and one integer subtraction, so every lane and every instruction set gives the same bits.
+#[inline(always)]
+pub fn rsqrt_f64(x: f64) -> f64 {
+    let mut y = f64::from_bits(0x5fe6_eb50_c7b5_37a9u64.wrapping_sub(x.to_bits() >> 1));
+    let hx = 0.5 * x;
+    y = y * (1.5 - hx * y * y);
+    y = y * (1.5 - hx * y * y);
+    y * (1.5 - hx * y * y)
 }
 
 #[cfg(test)]
@@ -236,5 +261,22 @@ mod tests {
         }
         assert_eq!(cbrt_portable(8.0), 2.0);
         assert_eq!(cbrt_portable(1.0), 1.0);
+    }
+
+    /// Relative error below 4e-11 (the bound of three Newton steps from a 3.5 % estimate)
+    /// and never above the true value by more than rounding, over twenty decades and
+    /// every mantissa pattern a geometric sweep with an irrational ratio visits.
+    #[test]
+    fn rsqrt_f64_error_bound() {
+        let mut x = 1e-10f64;
+        let mut worst = 0.0f64;
+        while x < 1e10 {
+            let exact = 1.0 / x.sqrt();
+            let rel = (super::rsqrt_f64(x) - exact) / exact;
+            assert!(rel < 1e-15, "x {x}: above the true value by {rel:e}");
+            worst = worst.max(rel.abs());
+            x *= 1.000_731_3;
+        }
+        assert!(worst < 4e-11, "worst relative error {worst:e}");
     }
 }

@@ -11,7 +11,7 @@ use super::Lane;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 macro_rules! simd_lane {
-    ($name:ident, $mask:ident, $t:ty, $bits:ty, $w:expr, $prec:expr, $align:expr) => {
+    ($name:ident, $mask:ident, $t:ty, $bits:ty, $w:expr, $prec:expr, $align:expr, $rsqrt:path, $cbrt:path) => {
         /// A SIMD lane value; see the module documentation.
         #[derive(Clone, Copy, Debug, PartialEq)]
         #[repr(C, align($align))]
@@ -104,6 +104,7 @@ macro_rules! simd_lane {
             type Mask = $mask;
             const WIDTH: usize = $w;
             const PRECISION: &'static str = $prec;
+            const MAX: f64 = <$t>::MAX as f64;
 
             #[inline(always)]
             fn splat(v: f64) -> Self {
@@ -226,10 +227,18 @@ macro_rules! simd_lane {
                 acc != 0
             }
             #[inline(always)]
-            fn div_sqrt_f32(num: Self, den: Self) -> Self {
-                let mut r = num.0;
-                for i in 0..$w {
-                    r[i] = ((num.0[i] as f32) / (den.0[i] as f32).sqrt()) as $t;
+            fn rsqrt(self) -> Self {
+                let mut r = self.0;
+                for v in r.iter_mut() {
+                    *v = $rsqrt(*v);
+                }
+                Self(r)
+            }
+            #[inline(always)]
+            fn cbrt(self) -> Self {
+                let mut r = self.0;
+                for v in r.iter_mut() {
+                    *v = $cbrt(*v);
                 }
                 Self(r)
             }
@@ -247,8 +256,10 @@ macro_rules! simd_lane {
     };
 }
 
-simd_lane!(F64x8, M64x8, f64, u64, 8, "f64", 64);
-simd_lane!(F32x16, M32x16, f32, u32, 16, "f32", 64);
+// Each lane applies the scalar function of its precision: F64x8 is the f64 reference per lane,
+// F32x16 the f32 twin (`super::scalar_f32`) per lane.
+simd_lane!(F64x8, M64x8, f64, u64, 8, "f64", 64, super::rsqrt_f64, super::cbrt_portable);
+simd_lane!(F32x16, M32x16, f32, u32, 16, "f32", 64, super::rsqrt_f32, super::cbrt_f32);
 
 #[cfg(test)]
 mod tests {
@@ -264,6 +275,22 @@ mod tests {
             assert_eq!(r.extract(i), expect);
         }
         assert!(F64x8::any(m) && !F64x8::all(m));
+    }
+
+    #[test]
+    fn rsqrt_and_cbrt_lanes_equal_their_scalar_functions() {
+        let x8 = F64x8::from_fn(|i| 0.37 + 13.1 * i as f64);
+        let x16 = F32x16::from_fn(|i| 0.37 + 13.1 * i as f64);
+        for i in 0..16 {
+            let xi = (0.37 + 13.1 * i as f64) as f32;
+            assert_eq!(x16.rsqrt().extract(i), crate::lane::rsqrt_f32(xi) as f64);
+            assert_eq!(x16.cbrt().extract(i), crate::lane::cbrt_f32(xi) as f64);
+        }
+        for i in 0..8 {
+            let xi = 0.37 + 13.1 * i as f64;
+            assert_eq!(x8.rsqrt().extract(i).to_bits(), crate::lane::rsqrt_f64(xi).to_bits());
+            assert_eq!(x8.cbrt().extract(i).to_bits(), crate::lane::cbrt_portable(xi).to_bits());
+        }
     }
 
     #[test]
