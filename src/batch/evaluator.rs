@@ -102,7 +102,7 @@ impl Evaluator {
             let batch = build_batch(block, self.backend.width(), &mut self.cache)?;
             // The switch point: one match per batch.
             let bufs = match self.backend {
-                Backend::Scalar | Backend::Simd | Backend::SimdF32 => {
+                Backend::Scalar | Backend::ScalarF32 | Backend::Simd | Backend::SimdF32 => {
                     cpu::run(&self.pool, self.isa, self.backend, &batch, progress, done, total)
                 }
             };

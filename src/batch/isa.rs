@@ -67,6 +67,7 @@ pub fn run_steps(
         // The reference is the plain build: no dispatch, so it is what every other
         // instantiation is checked against.
         Backend::Scalar => kernel::<f64>(batch, base, buf, n_from, n_to, None),
+        Backend::ScalarF32 => kernel::<f32>(batch, base, buf, n_from, n_to, None),
         Backend::Simd => dispatch::<F64x8>(isa, batch, base, buf, n_from, n_to),
         Backend::SimdF32 => dispatch::<F32x16>(isa, batch, base, buf, n_from, n_to),
     }

@@ -34,7 +34,8 @@ pub struct BatchArgs {
 /// Backend and threads, shared by the commands that run batches.
 #[derive(Args, Debug, Clone)]
 pub struct ExecOptions {
-    /// Kernel backend: scalar (f64 reference), simd (f64, 8 lanes) or simd-f32 (16 lanes).
+    /// Kernel backend: scalar (f64 reference), scalar-f32 (f32 twin of the GPU shader),
+    /// simd (f64, 8 lanes) or simd-f32 (16 lanes).
     /// Default: scalar for `simulate`, simd for the batch commands.
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
