@@ -87,7 +87,8 @@ fn interrupted_run(dir: &Path) {
     let o = run_env(&strs(&a), &[("BOGIEOPT_TEST_ABORT_AFTER", "checkpoint.json#2")], Duration::from_secs(120))
         .expect("ends");
     assert!(!o.status.success(), "the hook aborts the run");
-    let ck: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap()).unwrap();
+    let ck: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap()).unwrap();
     assert!(ck["scenarios"][0]["current"].is_object(), "killed mid-optimisation");
     assert!(!dir.join("summary.json").exists());
 }
@@ -108,16 +109,43 @@ fn speed_step_below_one_ulp_and_huge_populations_are_refused_at_once() {
     let d = tmpdir("ulp");
     let out = d.join("D");
     let o = assert_user_error(
-        &["optimize", "--scenario", "P5", "--length", "10", "--pop", "8", "--generations", "1", "--dv", "1e-300",
-            "--wear-max", "1", "--out", s(&out)],
+        &[
+            "optimize",
+            "--scenario",
+            "P5",
+            "--length",
+            "10",
+            "--pop",
+            "8",
+            "--generations",
+            "1",
+            "--dv",
+            "1e-300",
+            "--wear-max",
+            "1",
+            "--out",
+            s(&out),
+        ],
         &["--dv", "1e-300"],
         Duration::from_secs(20),
     );
     drop(o);
     assert!(!out.exists(), "a refused command creates no folder");
-    assert_user_error(&["optimize", "--pop", "1000001", "--out", s(&out)], &["--pop", "1000001", "10000"], Duration::from_secs(20));
-    assert_user_error(&["optimize", "--generations", "100000000", "--out", s(&out)], &["--generations"], Duration::from_secs(20));
-    assert_user_error(&["optimize", "--hv-stall", "0", "--out", s(&out)], &["--hv-stall", "0"], Duration::from_secs(20));
+    assert_user_error(
+        &["optimize", "--pop", "1000001", "--out", s(&out)],
+        &["--pop", "1000001", "10000"],
+        Duration::from_secs(20),
+    );
+    assert_user_error(
+        &["optimize", "--generations", "100000000", "--out", s(&out)],
+        &["--generations"],
+        Duration::from_secs(20),
+    );
+    assert_user_error(
+        &["optimize", "--hv-stall", "0", "--out", s(&out)],
+        &["--hv-stall", "0"],
+        Duration::from_secs(20),
+    );
 }
 
 // ---- 2, 9, 13: a rejected command never touches an interrupted run; checkpoints are validated ----
@@ -129,18 +157,28 @@ fn rejected_commands_leave_an_interrupted_run_resumable() {
     interrupted_run(&dir);
     let ck_path = dir.join("checkpoint.json");
     let before = std::fs::read(&ck_path).unwrap();
-    let base: Vec<String> = ["optimize", "--scenario", "P5", "--pop", "20", "--generations", "8", "--length", "100", "--out", s(&dir)]
-        .iter()
-        .map(|a| a.to_string())
-        .collect();
-    let with = |extra: &[&str]| -> Vec<String> { base.iter().cloned().chain(extra.iter().map(|e| e.to_string())).collect() };
+    let base: Vec<String> =
+        ["optimize", "--scenario", "P5", "--pop", "20", "--generations", "8", "--length", "100", "--out", s(&dir)]
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+    let with =
+        |extra: &[&str]| -> Vec<String> { base.iter().cloned().chain(extra.iter().map(|e| e.to_string())).collect() };
     // A start speed above the model's 150 m/s, and a lowest speed whose run would need
     // 4e305 steps (the search would also have reached 0 m/s).
     assert_user_error(&strs(&with(&["--vmax", "1e6"])), &["--vmax", "1e6", "150"], Duration::from_secs(20));
-    assert_user_error(&strs(&with(&["--vmin", "1e-300", "--wear-max", "1"])), &["--vmin", "1e-300"], Duration::from_secs(20));
+    assert_user_error(
+        &strs(&with(&["--vmin", "1e-300", "--wear-max", "1"])),
+        &["--vmin", "1e-300"],
+        Duration::from_secs(20),
+    );
     assert_eq!(std::fs::read(&ck_path).unwrap(), before, "the interrupted run's checkpoint is untouched");
     // --resume refuses flags that would change the run, accepts --threads.
-    assert_user_error(&["optimize", "--resume", s(&dir), "--pop", "8"], &["--pop", "--resume"], Duration::from_secs(20));
+    assert_user_error(
+        &["optimize", "--resume", s(&dir), "--pop", "8"],
+        &["--pop", "--resume"],
+        Duration::from_secs(20),
+    );
     assert_eq!(std::fs::read(&ck_path).unwrap(), before);
     let o = run(&["optimize", "--resume", s(&dir), "--threads", "1"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -286,7 +324,8 @@ fn results_are_byte_identical_after_a_kill_during_the_final_writes() {
     let read = |dir: &Path, f: &str| std::fs::read(dir.join(f)).unwrap();
     for (k, kill) in ["front.csv", "summary.json", "table4.md", "figure3.png.tmp"].iter().enumerate() {
         let b = d.join(format!("B{k}"));
-        let o = run_env(&strs(&opt_args(&b)), &[("BOGIEOPT_TEST_ABORT_AFTER", kill)], Duration::from_secs(120)).unwrap();
+        let o =
+            run_env(&strs(&opt_args(&b)), &[("BOGIEOPT_TEST_ABORT_AFTER", kill)], Duration::from_secs(120)).unwrap();
         assert!(!o.status.success(), "killed after {kill}");
         let o = run(&["optimize", "--resume", s(&b)]);
         assert!(o.status.success(), "{}", stderr(&o));
@@ -316,7 +355,8 @@ fn a_second_run_into_a_locked_folder_is_refused() {
     let dir = d.join("D");
     std::fs::create_dir_all(&dir).unwrap();
     // Hold the lock as a live run would.
-    let f = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(dir.join(".bogieopt.lock")).unwrap();
+    let f =
+        std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(dir.join(".bogieopt.lock")).unwrap();
     f.try_lock().unwrap();
     assert_user_error(&strs(&opt_args(&dir)), &["in use", s(&dir)], Duration::from_secs(20));
     assert!(!dir.join("checkpoint.json").exists(), "the second run wrote nothing");
@@ -333,8 +373,12 @@ fn temporaries_are_removed_and_nothing_stale_is_claimed() {
     // Killed between writing a temporary and its rename: the temporary stays; --resume
     // removes it.
     let dir = d.join("D");
-    let o = run_env(&strs(&opt_args(&dir)), &[("BOGIEOPT_TEST_ABORT_AFTER", "checkpoint.json.tmp#3")], Duration::from_secs(120))
-        .unwrap();
+    let o = run_env(
+        &strs(&opt_args(&dir)),
+        &[("BOGIEOPT_TEST_ABORT_AFTER", "checkpoint.json.tmp#3")],
+        Duration::from_secs(120),
+    )
+    .unwrap();
     assert!(!o.status.success());
     assert_eq!(temporaries(&dir).len(), 1, "{:?}", temporaries(&dir));
     let o = run(&["optimize", "--resume", s(&dir)]);
@@ -382,7 +426,11 @@ fn unwritable_outputs_are_refused_before_any_work() {
     let limit = Duration::from_secs(10);
     // The full-length run would take seconds; the refusal comes first.
     assert_user_error(&["batch", "--input", s(&input), "--output", s(&missing)], &["--output", s(&missing)], limit);
-    assert_user_error(&["batch", "--input", s(&input), "--output", s(&under_file)], &["--output", s(&under_file)], limit);
+    assert_user_error(
+        &["batch", "--input", s(&input), "--output", s(&under_file)],
+        &["--output", s(&under_file)],
+        limit,
+    );
     assert_user_error(&["batch", "--input", s(&input), "--output", s(&d)], &["--output", "folder"], limit);
     assert_user_error(&["simulate", "--trace", s(&missing)], &["--trace", s(&missing)], limit);
     assert_user_error(&strs(&opt_args(&file.join("D"))), &["--out"], limit);
@@ -401,8 +449,11 @@ fn batch_user_errors_exit_2_naming_the_column_and_value() {
     let input = d.join("in.csv");
     let limit = Duration::from_secs(20);
     for (col, a, b) in [("integration.dt", "0.0005", "0.001"), ("contact.grid_nx", "10", "12")] {
-        std::fs::write(&input, format!("scenario,cx,cy,cz,speed,seed,{col}\nP5,1e5,1e3,1e5,25,1,{a}\nP5,1e5,1e3,1e5,25,1,{b}\n"))
-            .unwrap();
+        std::fs::write(
+            &input,
+            format!("scenario,cx,cy,cz,speed,seed,{col}\nP5,1e5,1e3,1e5,25,1,{a}\nP5,1e5,1e3,1e5,25,1,{b}\n"),
+        )
+        .unwrap();
         assert_user_error(&["batch", "--input", s(&input), "--length", "5"], &["line 3", col, b], limit);
     }
     for (col, val) in [("contact.mu", "abc"), ("contact.grid_nx", "2.5"), ("contact.bound", "nope")] {
@@ -475,8 +526,11 @@ fn csv_duplicates_are_refused_and_spreadsheet_csv_is_read() {
     // A spreadsheet's export: byte-order mark, quoted fields, CRLF. Same result as plain.
     let plain = d.join("plain.csv");
     std::fs::write(&plain, "scenario,cx,cy,cz,speed,seed,contact.mu\nP5,1e5,1e3,1e5,25,1,0.2\n").unwrap();
-    std::fs::write(&input, "\u{feff}\"scenario\",\"cx\",cy,cz,speed,seed,\"contact.mu\"\r\n\"P5\",\"1e5\",1e3,1e5,25,1,\"0.2\"\r\n")
-        .unwrap();
+    std::fs::write(
+        &input,
+        "\u{feff}\"scenario\",\"cx\",cy,cz,speed,seed,\"contact.mu\"\r\n\"P5\",\"1e5\",1e3,1e5,25,1,\"0.2\"\r\n",
+    )
+    .unwrap();
     let go = |p: &Path| run(&["batch", "--input", s(p), "--length", "5", "--run-in", "1", "--backend", "scalar"]);
     let (a, b) = (go(&plain), go(&input));
     assert!(a.status.success() && b.status.success(), "{} {}", stderr(&a), stderr(&b));

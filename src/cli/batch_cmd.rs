@@ -194,8 +194,8 @@ pub fn parse_candidates(text: &str, base: &Arc<Params>) -> anyhow::Result<Parsed
 pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let base = Arc::new(a.run.params()?);
     let backend = a.exec.backend(Backend::Simd)?;
-    let text =
-        std::fs::read_to_string(&a.input).map_err(|e| usage(format!("--input: cannot read {}: {e}", a.input.display())))?;
+    let text = std::fs::read_to_string(&a.input)
+        .map_err(|e| usage(format!("--input: cannot read {}: {e}", a.input.display())))?;
     let (cols, rows, cands) = parse_candidates(&text, &base)?;
     if let Some(p) = &a.output {
         super::output::check_writable(p, "--output")?;

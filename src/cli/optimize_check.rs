@@ -59,7 +59,12 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
     }
     if let Some(g) = s.hv_stall_generations {
         if !(1..=MAX_GENERATIONS).contains(&g) {
-            return bad("--hv-stall", "hv_stall_generations", g.to_string(), format!("1..={MAX_GENERATIONS} generations"));
+            return bad(
+                "--hv-stall",
+                "hv_stall_generations",
+                g.to_string(),
+                format!("1..={MAX_GENERATIONS} generations"),
+            );
         }
     }
     if !(s.hv_stall_tolerance.is_finite() && s.hv_stall_tolerance >= 0.0) {
@@ -119,7 +124,9 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
             );
         }
         for (flag, field, v) in [("--vmax", "vmax", v_start), ("--vmin", "v_min", v_min)] {
-            let at = |e: crate::params::ParamError| usage(format!("{} = {} m/s on {}: {e}", n(flag, field), fmt(v), sc.name));
+            let at = |e: crate::params::ParamError| {
+                usage(format!("{} = {} m/s on {}: {e}", n(flag, field), fmt(v), sc.name))
+            };
             let run = limits::check_run(p, v).map_err(at)?;
             // One generation is one batch of `population` runs on one track.
             let lanes = vec![run; s.population];

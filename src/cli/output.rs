@@ -39,11 +39,7 @@ fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
                 let target = std::fs::read_link(&p)?;
-                p = if target.is_absolute() {
-                    target
-                } else {
-                    p.parent().unwrap_or(Path::new("")).join(target)
-                };
+                p = if target.is_absolute() { target } else { p.parent().unwrap_or(Path::new("")).join(target) };
             }
             _ => return Ok(p),
         }
@@ -209,7 +205,9 @@ fn test_fail_hook(target: &Path) -> std::io::Result<()> {
 pub fn print_stdout(text: &str) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(anyhow::anyhow!("cannot write standard output: {e}")),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(anyhow::anyhow!("cannot write standard output: {e}"))
+        }
         _ => Ok(()),
     }
 }

@@ -10,7 +10,10 @@ use crate::optim::{Gamultiobj, Nsga2};
 /// (algorithm, seed, population). Errors name the checkpoint field and both values.
 pub fn check_consistent(ck: &Checkpoint) -> Result<(), String> {
     if ck.version != CHECKPOINT_VERSION {
-        return Err(format!("version = {}: this program reads checkpoint version {CHECKPOINT_VERSION} only", ck.version));
+        return Err(format!(
+            "version = {}: this program reads checkpoint version {CHECKPOINT_VERSION} only",
+            ck.version
+        ));
     }
     let names: Vec<&str> = ck.scenarios.iter().map(|s| s.name.as_str()).collect();
     let want: Vec<&str> = ck.settings.scenarios.iter().map(|s| s.as_str()).collect();
@@ -42,7 +45,10 @@ pub fn check_consistent(ck: &Checkpoint) -> Result<(), String> {
         };
         r.map_err(|e| format!("scenarios[{k}] ({}).current: {e}", sp.name))?;
         if !(cur.speed.is_finite() && cur.speed > 0.0 && cur.speed <= 150.0) {
-            return Err(format!("scenarios[{k}] ({}).current.speed = {}: allowed 0 < speed <= 150 m/s", sp.name, cur.speed));
+            return Err(format!(
+                "scenarios[{k}] ({}).current.speed = {}: allowed 0 < speed <= 150 m/s",
+                sp.name, cur.speed
+            ));
         }
     }
     Ok(())

@@ -287,7 +287,9 @@ impl Params {
             let keys: Vec<&str> = path.split('.').collect();
             let invalid = |allowed: String| ParamError::Invalid { field: path.clone(), value: text.clone(), allowed };
             let unknown = || {
-                invalid("a parameter path such as contact.mu or track.lateral_amplitude (see `bogieopt defaults`)".into())
+                invalid(
+                    "a parameter path such as contact.mu or track.lateral_amplitude (see `bogieopt defaults`)".into(),
+                )
             };
             if keys.len() != 2 || keys[0] == "scenario" {
                 return Err(unknown());
@@ -299,9 +301,9 @@ impl Params {
                 toml::Value::Float(_) => toml::Value::Float(
                     t.parse::<f64>().map_err(|_| invalid("a number (SI units, see `bogieopt defaults`)".into()))?,
                 ),
-                toml::Value::Integer(_) => toml::Value::Integer(
-                    t.parse::<i64>().map_err(|_| invalid("a whole number".into()))?,
-                ),
+                toml::Value::Integer(_) => {
+                    toml::Value::Integer(t.parse::<i64>().map_err(|_| invalid("a whole number".into()))?)
+                }
                 toml::Value::Boolean(_) => {
                     toml::Value::Boolean(t.parse::<bool>().map_err(|_| invalid("true or false".into()))?)
                 }
@@ -315,7 +317,8 @@ impl Params {
             // A name the field does not know (e.g. contact.bound = nope): say which field.
             if let Err(e) = v.clone().try_into::<Params>() {
                 let msg = e.to_string();
-                let first = msg.lines().find(|l| l.contains("unknown variant") || l.contains("expected")).unwrap_or(&msg);
+                let first =
+                    msg.lines().find(|l| l.contains("unknown variant") || l.contains("expected")).unwrap_or(&msg);
                 return Err(invalid(first.trim().trim_start_matches("= ").to_string()));
             }
         }
