@@ -2,10 +2,10 @@
 //! dt convergence, failure reporting and reproducibility.
 
 use bogieopt::batch::simulate_one;
-use bogieopt::layout::{Batch, LaneSetup, RunBuffers, TrackTables};
 use bogieopt::contact::fastsim::Grid;
 use bogieopt::dynamics::steady::quasi_static;
 use bogieopt::dynamics::{State, PHI, PSI, X, Y, Z};
+use bogieopt::layout::{Batch, LaneSetup, RunBuffers, TrackTables};
 use bogieopt::params::{Params, Rails, VerticalLevel};
 use bogieopt::sim::run::{chunk_end, finish, run_steps};
 use bogieopt::sim::{self, model_scalars, Candidate, TraceRow};

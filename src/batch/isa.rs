@@ -8,9 +8,9 @@
 //! version gives the same bits.
 
 use super::Backend;
-use crate::layout::{Batch, ChunkBuffers};
 use crate::lane::simd::{F32x16, F64x8};
 use crate::lane::Lane;
+use crate::layout::{Batch, ChunkBuffers};
 use crate::sim::run::run_steps as kernel;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -58,10 +58,8 @@ impl std::str::FromStr for Backend {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         <Backend as clap::ValueEnum>::from_str(s, false).map_err(|_| {
-            let all: Vec<String> = <Backend as clap::ValueEnum>::value_variants()
-                .iter()
-                .map(|b| b.name().to_string())
-                .collect();
+            let all: Vec<String> =
+                <Backend as clap::ValueEnum>::value_variants().iter().map(|b| b.name().to_string()).collect();
             format!("unknown backend `{s}` (allowed: {})", all.join(", "))
         })
     }

@@ -13,8 +13,8 @@
 use super::{Outcome, Status};
 use crate::dynamics::model::ModelField;
 use crate::dynamics::{rk4_step, ModelLanes, Outputs, State, TrackSample, TrackSource, X, Y};
-use crate::layout::{hermite_sample, state as sf, Batch, ChunkBuffers, FailCode, RunBuffers, TABLES_PER_TRACK};
 use crate::lane::Lane;
+use crate::layout::{hermite_sample, state as sf, Batch, ChunkBuffers, FailCode, RunBuffers, TABLES_PER_TRACK};
 use crate::objectives::signal::safety_objective;
 use crate::objectives::Accumulators;
 
@@ -260,10 +260,7 @@ pub fn finish(bufs: &RunBuffers, batch: &Batch, i: usize) -> Outcome {
         Status::Ok
     } else {
         let limit = batch.model_field(ModelField::derail_overlap, i);
-        Status::Failed {
-            reason: code.message(bufs.fail_value[i], limit),
-            time: bufs.fail_step[i] as f64 * dt,
-        }
+        Status::Failed { reason: code.message(bufs.fail_value[i], limit), time: bufs.fail_step[i] as f64 * dt }
     };
     Outcome {
         wear: if ok { (bufs.get(sf::WEAR_SQ, i) / nwin).sqrt() } else { nan },
