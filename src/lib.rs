@@ -7,6 +7,7 @@
 //! - [`dynamics`]: 5-DOF right-hand side and RK4.
 //! - [`objectives`]: Γw, Γc accumulation and the Γs signal pipeline.
 //! - [`track`]: irregularity realisations.
+//! - [`geometry`]: wheel–rail contact geometry from SIMPACK profiles (tables, conicity).
 //! - [`sim`]: candidate setup and the lockstep step loop.
 //! - [`batch`]: structure-of-arrays batches, backends (scalar, SIMD f64/f32), rayon.
 //! - [`params`]: embedded defaults, user TOML, validation.
@@ -19,6 +20,7 @@ pub mod cli;
 pub mod contact;
 pub mod design;
 pub mod dynamics;
+pub mod geometry;
 pub mod lane;
 pub mod objectives;
 pub mod optim;

@@ -3,6 +3,7 @@
 pub mod args;
 pub mod batch_cmd;
 pub mod contact_cmd;
+pub mod geometry_cmd;
 pub mod optimize_cmd;
 pub mod output;
 pub mod progress;
@@ -46,6 +47,8 @@ pub enum Command {
     Batch(batch_cmd::BatchArgs),
     /// One FASTSIM creep-force evaluation, or (with --hertz) one Hertz ellipse.
     Contact(contact_cmd::ContactArgs),
+    /// One rigid wheel-rail contact-geometry evaluation (S1002/UIC60 by default), --table, --plot.
+    Geometry(geometry_cmd::GeometryArgs),
     /// Print the embedded default parameter file (TOML), a template for --config.
     Defaults,
 }
@@ -58,6 +61,7 @@ pub fn main() -> i32 {
         Command::Contact(a) => contact_cmd::run(a),
         Command::Batch(a) => batch_cmd::run(a),
         Command::Optimize(a) => optimize_cmd::run(a),
+        Command::Geometry(a) => geometry_cmd::run(a),
         Command::Defaults => {
             print!("{}", crate::params::DEFAULTS_TOML);
             Ok(())

@@ -1,0 +1,65 @@
+//! `--plot`: rolling-radius difference and contact angles against the lateral shift, the
+//! two curves GENSYS and CONTACT users look at first.
+
+use super::table::{GeometryTable, DELTA_LEFT, DELTA_RIGHT};
+use anyhow::{anyhow, Context, Result};
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::io::Cursor;
+use std::sync::Once;
+
+/// Same bundled font as `report::figure` (DejaVu Sans, see assets/README.md).
+static FONT_TTF: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT_INIT: Once = Once::new();
+
+fn pe<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plotters: {e}")
+}
+
+/// PNG bytes of the two panels (width × height pixels).
+pub fn geometry_png(t: &GeometryTable, width: u32, height: u32) -> Result<Vec<u8>> {
+    FONT_INIT.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_TTF);
+    });
+    let mut rgb = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(pe)?;
+        let (top, bottom) = root.split_vertically(height / 2);
+        let ys: Vec<f64> = (0..t.n).map(|k| t.node_y(k) * 1e3).collect();
+        let (x0, x1) = (ys[0], ys[t.n - 1]);
+        let dr: Vec<f64> = (0..t.n).map(|k| (t.at(k, super::table::R_LEFT) - t.at(k, super::table::R_RIGHT)) * 1e3).collect();
+        let (lo, hi) = dr.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| (a.0.min(v), a.1.max(v)));
+        let mut c = ChartBuilder::on(&top)
+            .caption("Rolling-radius difference r_L − r_R", ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(x0..x1, (lo - 0.5)..(hi + 0.5))
+            .map_err(pe)?;
+        c.configure_mesh().x_desc("lateral shift y − y_r (mm)").y_desc("Δr (mm)").draw().map_err(pe)?;
+        c.draw_series(LineSeries::new(ys.iter().cloned().zip(dr.iter().cloned()), BLUE.stroke_width(2))).map_err(pe)?;
+        let mut c = ChartBuilder::on(&bottom)
+            .caption("Contact angles (rigid touching point)", ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(x0..x1, 0.0..1.3)
+            .map_err(pe)?;
+        c.configure_mesh().x_desc("lateral shift y − y_r (mm)").y_desc("δ (rad)").draw().map_err(pe)?;
+        for (f, col, name) in [(DELTA_LEFT, RGBColor(31, 119, 180), "left"), (DELTA_RIGHT, RGBColor(255, 127, 14), "right")] {
+            c.draw_series(LineSeries::new(ys.iter().cloned().zip((0..t.n).map(|k| t.at(k, f))), col.stroke_width(2)))
+                .map_err(pe)?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col));
+        }
+        c.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(pe)?;
+        root.present().map_err(pe)?;
+    }
+    let mut png = Cursor::new(Vec::new());
+    image::RgbImage::from_raw(width, height, rgb)
+        .ok_or_else(|| anyhow!("internal error: RGB buffer size"))?
+        .write_to(&mut png, image::ImageFormat::Png)
+        .context("encoding the geometry plot as PNG")?;
+    Ok(png.into_inner())
+}
