@@ -3,6 +3,7 @@
 pub mod args;
 pub mod batch_cmd;
 pub mod contact_cmd;
+pub mod geometry_cmd;
 pub mod lock;
 pub mod optimize_check;
 pub mod optimize_cmd;
@@ -54,6 +55,8 @@ pub enum Command {
     /// One FASTSIM creep-force evaluation, or (with --hertz) one Hertz ellipse.
     #[command(allow_negative_numbers = true)]
     Contact(contact_cmd::ContactArgs),
+    /// One rigid wheel-rail contact-geometry evaluation (S1002/UIC60 by default), --table, --plot.
+    Geometry(geometry_cmd::GeometryArgs),
     /// Print the embedded default parameter file (TOML), a template for --config.
     Defaults,
 }
@@ -79,6 +82,7 @@ pub fn main() -> i32 {
             }
             optimize_cmd::run(a)
         }
+        Command::Geometry(a) => geometry_cmd::run(a),
         Command::Defaults => {
             print!("{}", crate::params::DEFAULTS_TOML);
             Ok(())
