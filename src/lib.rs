@@ -7,6 +7,7 @@
 //! - [`dynamics`]: 5-DOF right-hand side and RK4.
 //! - [`objectives`]: Γw, Γc accumulation and the Γs signal pipeline.
 //! - [`track`]: irregularity realisations.
+//! - [`geometry`]: wheel–rail contact geometry from SIMPACK profiles (tables, conicity).
 //! - [`layout`]: the structure-of-arrays batch, flat track tables, run state and outputs.
 //! - [`sim`]: candidate setup, the resumable lockstep step loop, the host-side finish.
 //! - [`batch`]: the long-lived `Evaluator`: backends (scalar, SIMD f64/f32), rayon, track cache.
@@ -20,6 +21,7 @@ pub mod cli;
 pub mod contact;
 pub mod design;
 pub mod dynamics;
+pub mod geometry;
 pub mod lane;
 pub mod layout;
 pub mod objectives;

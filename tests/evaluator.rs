@@ -203,3 +203,36 @@ fn scenarios_in_lockstep_give_each_scenario_its_result_alone() {
         }
     }
 }
+
+#[test]
+fn track_cache_stays_bounded_and_streams_many_seeds() {
+    // 40 distinct seeds of a 20 m + tail track, blocks of 8 candidates, a cache of
+    // ~3 realisations: the cache never holds more than its bound, and the numbers equal
+    // those of an evaluator whose cache holds everything.
+    let mut p = Params::defaults();
+    p.track.run_in = 5.0;
+    p.track.length = 15.0;
+    let p = Arc::new(p);
+    let cands: Vec<Candidate> = (0..40u64)
+        .map(|k| {
+            let mut c = Candidate::new(p.clone(), "P1").unwrap();
+            c.seed = 100 + k;
+            c
+        })
+        .collect();
+    let mut roomy = Evaluator::new(Backend::Simd, Some(2)).unwrap();
+    let want = roomy.evaluate(&cands, None).unwrap();
+    let one = {
+        let mut c = TrackCache::new(1 << 30);
+        build_batch(&cands[..1], 8, &mut c).unwrap();
+        c.bytes()
+    };
+    let mut tight = Evaluator::with_track_cache(Backend::Simd, Some(2), 3 * one).unwrap();
+    tight.block_candidates = 8;
+    let got = tight.evaluate(&cands, None).unwrap();
+    assert!(tight.track_cache().bytes() <= 3 * one, "{} > {}", tight.track_cache().bytes(), 3 * one);
+    assert!(tight.track_cache().len() <= 3);
+    for i in 0..cands.len() {
+        assert_eq!(bits(&want[i]), bits(&got[i]), "candidate {i}");
+    }
+}

@@ -8,9 +8,9 @@
 //! version gives the same bits.
 
 use super::Backend;
-use crate::layout::{Batch, ChunkBuffers};
 use crate::lane::simd::{F32x16, F64x8};
 use crate::lane::Lane;
+use crate::layout::{Batch, ChunkBuffers};
 use crate::sim::run::run_steps as kernel;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,6 +67,7 @@ pub fn run_steps(
         // The reference is the plain build: no dispatch, so it is what every other
         // instantiation is checked against.
         Backend::Scalar => kernel::<f64>(batch, base, buf, n_from, n_to, None),
+        Backend::ScalarF32 => kernel::<f32>(batch, base, buf, n_from, n_to, None),
         Backend::Simd => dispatch::<F64x8>(isa, batch, base, buf, n_from, n_to),
         Backend::SimdF32 => dispatch::<F32x16>(isa, batch, base, buf, n_from, n_to),
     }

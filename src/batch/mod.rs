@@ -28,6 +28,9 @@ use crate::sim::{Candidate, Outcome, SimError, TraceRow};
 pub enum Backend {
     /// f64 at lane width 1: the reference.
     Scalar,
+    /// f32 at lane width 1 (`impl Lane for f32`): the CPU twin of the GPU shader; the
+    /// 16-lane f32 backend's bits, one lane at a time.
+    ScalarF32,
     /// f64, 8 lanes (`F64x8`), instruction set chosen at run time.
     Simd,
     /// f32, 16 lanes (`F32x16`); objectives within 1e-3 relative of the reference.
@@ -38,7 +41,7 @@ impl Backend {
     /// Lanes per chunk.
     pub fn width(self) -> usize {
         match self {
-            Backend::Scalar => 1,
+            Backend::Scalar | Backend::ScalarF32 => 1,
             Backend::Simd => 8,
             Backend::SimdF32 => 16,
         }
@@ -46,6 +49,7 @@ impl Backend {
     pub fn name(self) -> &'static str {
         match self {
             Backend::Scalar => "scalar",
+            Backend::ScalarF32 => "scalar-f32",
             Backend::Simd => "simd",
             Backend::SimdF32 => "simd-f32",
         }
@@ -56,10 +60,8 @@ impl std::str::FromStr for Backend {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         <Backend as clap::ValueEnum>::from_str(s, false).map_err(|_| {
-            let all: Vec<String> = <Backend as clap::ValueEnum>::value_variants()
-                .iter()
-                .map(|b| b.name().to_string())
-                .collect();
+            let all: Vec<String> =
+                <Backend as clap::ValueEnum>::value_variants().iter().map(|b| b.name().to_string()).collect();
             format!("unknown backend `{s}` (allowed: {})", all.join(", "))
         })
     }

@@ -4,8 +4,8 @@
 //! generation ends with an atomic checkpoint, so an interrupted run resumes to the same
 //! result as an uninterrupted one.
 
-use super::problem::{DamperProblem, ObjectiveSet, Thresholds};
 use super::lockstep::Gate;
+use super::problem::{DamperProblem, ObjectiveSet, Thresholds};
 use crate::batch::{Backend, EvaluateCandidates, Evaluator};
 use crate::optim::exact;
 use crate::optim::{
@@ -147,6 +147,9 @@ pub struct ScenarioProgress {
     pub result: Option<ScenarioResult>,
 }
 
+/// The checkpoint format this program writes and reads.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
 /// The whole run's state, written after every generation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -177,7 +180,7 @@ impl Checkpoint {
             .iter()
             .map(|n| ScenarioProgress { name: n.clone(), trials: vec![], current: None, result: None })
             .collect();
-        Checkpoint { version: 1, settings, params, scenarios }
+        Checkpoint { version: CHECKPOINT_VERSION, settings, params, scenarios }
     }
 
     pub fn done(&self) -> bool {
@@ -238,7 +241,7 @@ impl AnyOpt {
     }
 }
 
-fn nsga2_settings(s: &OptimizeSettings) -> Nsga2Settings {
+pub(crate) fn nsga2_settings(s: &OptimizeSettings) -> Nsga2Settings {
     Nsga2Settings {
         population: s.population,
         max_generations: s.generations,
@@ -252,7 +255,7 @@ fn nsga2_settings(s: &OptimizeSettings) -> Nsga2Settings {
     }
 }
 
-fn gamultiobj_settings(s: &OptimizeSettings) -> GamultiobjSettings {
+pub(crate) fn gamultiobj_settings(s: &OptimizeSettings) -> GamultiobjSettings {
     GamultiobjSettings {
         population: s.population,
         max_generations: s.generations,
@@ -380,7 +383,10 @@ pub fn run_with(
                 })
             })
             .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a scenario thread panicked")))).collect()
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a scenario thread panicked"))))
+            .collect()
     });
     results.into_iter().collect()
 }
@@ -505,11 +511,8 @@ fn run_speed(
         eval,
         eval_seconds: 0.0,
     };
-    let resume = entry
-        .current
-        .as_ref()
-        .filter(|c| c.speed == v)
-        .map(|c| (c.state.clone(), c.seconds, c.optimiser_seconds));
+    let resume =
+        entry.current.as_ref().filter(|c| c.speed == v).map(|c| (c.state.clone(), c.seconds, c.optimiser_seconds));
     let start = std::time::Instant::now();
     let (prev_seconds, prev_opt) = resume.as_ref().map(|r| (r.1, r.2)).unwrap_or((0.0, 0.0));
     let mut opt = make_optimizer(s, &mut problem, resume.as_ref().map(|r| &r.0))?;
@@ -526,8 +529,7 @@ fn run_speed(
         let hv = reference.as_ref().map(|r| hypervolume(&feasible, r)).unwrap_or(0.0);
         let seconds = prev_seconds + start.elapsed().as_secs_f64();
         let opt_seconds = prev_opt + (start.elapsed().as_secs_f64() - problem.eval_seconds).max(0.0);
-        entry.current =
-            Some(InProgress { speed: v, state: opt.state(), seconds, optimiser_seconds: opt_seconds });
+        entry.current = Some(InProgress { speed: v, state: opt.state(), seconds, optimiser_seconds: opt_seconds });
         save(entry)?;
         report(&GenerationReport {
             scenario: &name,

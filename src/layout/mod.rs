@@ -332,14 +332,7 @@ impl RunBuffers {
             let (d, fv_rest) = std::mem::take(&mut fv).split_at_mut(w);
             let (e, fs_rest) = std::mem::take(&mut fs).split_at_mut(w);
             let (f, rec_rest) = std::mem::take(&mut rec).split_at_mut(rec_len);
-            out.push(ChunkBuffers {
-                state: a,
-                fail_code: b,
-                fail_value: d,
-                fail_step: e,
-                records: f,
-                rec_base,
-            });
+            out.push(ChunkBuffers { state: a, fail_code: b, fail_value: d, fail_step: e, records: f, rec_base });
             st = st_rest;
             fc = fc_rest;
             fv = fv_rest;
