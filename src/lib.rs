@@ -25,4 +25,5 @@ pub mod optim;
 pub mod params;
 pub mod report;
 pub mod sim;
+pub mod study;
 pub mod track;

@@ -3,10 +3,14 @@
 pub mod args;
 pub mod batch_cmd;
 pub mod contact_cmd;
+pub mod map_cmd;
+pub mod merge_cmd;
+pub mod montecarlo_cmd;
 pub mod optimize_cmd;
 pub mod output;
 pub mod progress;
 pub mod simulate_cmd;
+pub mod study_io;
 
 use clap::{Parser, Subcommand};
 
@@ -46,6 +50,12 @@ pub enum Command {
     Batch(batch_cmd::BatchArgs),
     /// One FASTSIM creep-force evaluation, or (with --hertz) one Hertz ellipse.
     Contact(contact_cmd::ContactArgs),
+    /// Full-factorial map over dampers, speed, irregularity, scenario, seed (paper Figure 2 by default).
+    Map(map_cmd::MapArgs),
+    /// Distributions of Γw, Γc, Γs over N track realisations of one design.
+    Montecarlo(montecarlo_cmd::MonteCarloArgs),
+    /// Join the shard files of one `map` or `montecarlo` run (--shard I/N) into the unsharded result.
+    Merge(merge_cmd::MergeArgs),
     /// Print the embedded default parameter file (TOML), a template for --config.
     Defaults,
 }
@@ -58,6 +68,9 @@ pub fn main() -> i32 {
         Command::Contact(a) => contact_cmd::run(a),
         Command::Batch(a) => batch_cmd::run(a),
         Command::Optimize(a) => optimize_cmd::run(a),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Montecarlo(a) => montecarlo_cmd::run(a),
+        Command::Merge(a) => merge_cmd::run(a),
         Command::Defaults => {
             print!("{}", crate::params::DEFAULTS_TOML);
             Ok(())

@@ -48,7 +48,7 @@ static FONT_INIT: Once = Once::new();
 static FONT_OK: AtomicBool = AtomicBool::new(false);
 
 /// Registers the bundled font under "sans-serif" exactly once per process.
-fn ensure_font() -> Result<()> {
+pub(crate) fn ensure_font() -> Result<()> {
     FONT_INIT.call_once(|| {
         let ok = plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT_TTF).is_ok();
         FONT_OK.store(ok, Ordering::Release);

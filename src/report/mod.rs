@@ -1,6 +1,7 @@
 //! Reports people look at: the Figure 3-style bar chart of d* per scenario.
 
 pub mod figure;
+pub mod study_plots;
 
 use crate::cli::output::write_atomic;
 use crate::design::procedure::ScenarioResult;

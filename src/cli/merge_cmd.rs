@@ -1,0 +1,69 @@
+//! `bogieopt merge`: joins the shard files of one `map` or `montecarlo` run into what the
+//! unsharded run writes. The logic (and its refusals) is in `study::merge`.
+
+use super::montecarlo_cmd::print_summary;
+use super::study_io::{cli_err, map_charts, montecarlo_charts, Sink};
+use super::usage;
+use crate::study::{self, montecarlo::Values, record, RowWriter};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The shard files, as the shards wrote them with --output (CSV or JSON, any order).
+    #[arg(value_name = "SHARD_FILE", required = true)]
+    pub files: Vec<PathBuf>,
+    /// Write the merged rows here (atomically): JSON if the name ends in .json, CSV otherwise.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// JSON on standard output: a map's rows, a Monte Carlo's summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the study's charts (PNG and SVG) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+}
+
+pub fn run(a: MergeArgs) -> anyhow::Result<()> {
+    let start = std::time::Instant::now();
+    let mut files = Vec::with_capacity(a.files.len());
+    for p in &a.files {
+        let name = p.display().to_string();
+        let text = std::fs::read_to_string(p).map_err(|e| usage(format!("cannot read {name}: {e}")))?;
+        files.push((name.clone(), record::parse_study_file(&name, &text).map_err(cli_err)?));
+    }
+    let shards = files.len();
+    let merged = study::merge::merge(files).map_err(cli_err)?;
+    let kind = merged.header.kind.clone();
+    let mc = kind == "montecarlo";
+    let mut values = Values::default();
+    if mc {
+        merged.rows.iter().for_each(|r| values.push(r));
+    }
+    // A map's rows go to --output or standard output; a Monte Carlo's to --output only.
+    if a.output.is_some() || !mc {
+        let (format, sink) = Sink::open(a.output.as_deref(), a.json)?;
+        let mut w = RowWriter::new(sink, format, &merged.header)?;
+        for r in &merged.rows {
+            w.push(r)?;
+        }
+        let summary = mc.then(|| values.summary().to_json());
+        w.finish(summary.as_ref())?.commit()?;
+    }
+    if mc {
+        print_summary(&merged.header, &values.summary(), a.json);
+    }
+    eprintln!(
+        "merged {shards} shards of a {kind} of {} points in {:.2} s",
+        merged.header.total,
+        start.elapsed().as_secs_f64()
+    );
+    if let Some(dir) = &a.plots {
+        if mc {
+            montecarlo_charts(dir, &values)?;
+        } else if let Some(spec) = study::MapSpec::from_header(&merged.header) {
+            map_charts(dir, &spec, &merged.rows)?;
+        }
+    }
+    Ok(())
+}

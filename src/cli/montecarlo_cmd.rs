@@ -1,0 +1,102 @@
+//! `bogieopt montecarlo`: distributions of Γw, Γc, Γs over track realisations of one
+//! design. The logic is in `study::montecarlo`.
+
+use super::args::{parse_damping, parse_positive};
+use super::batch_cmd::ExecOptions;
+use super::simulate_cmd::RunOptions;
+use super::study_io::{cli_err, evaluator, montecarlo_charts, Sink, StudyOptions};
+use super::usage;
+use crate::batch::Backend;
+use crate::study::{self, MonteCarloSpec, MonteCarloStudy, RowWriter, Shard};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct MonteCarloArgs {
+    /// Operating scenario (paper Table 3): P1 tangent, P2..P5 curves.
+    #[arg(long, default_value = "P1")]
+    pub scenario: String,
+    /// Dampers CX,CY,CZ per axle box, N s/m (default: the paper's d0 1e5,1e3,1e5).
+    #[arg(long, value_name = "CX,CY,CZ", value_parser = parse_damping, allow_hyphen_values = true)]
+    pub damping: Option<[f64; 3]>,
+    /// Forward speed, m/s (default: the scenario's speed).
+    #[arg(long, value_name = "M_PER_S", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+    /// Number of track realisations N (realisation indices 0..N).
+    #[arg(long, value_name = "N")]
+    pub realisations: u64,
+    /// Seed of the realisations (default: the parameter file's track.seed). Realisation k is
+    /// the `batch` row with this seed and realisation = k.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write one row per realisation here (atomically, streamed): JSON if the name ends in
+    /// .json (with the summary), CSV otherwise.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub study: StudyOptions,
+    #[command(flatten)]
+    pub exec: ExecOptions,
+    #[command(flatten)]
+    pub run: RunOptions,
+}
+
+pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
+    let base = a.run.params()?;
+    let backend = a.exec.backend(Backend::Simd)?;
+    let spec = MonteCarloSpec {
+        scenario: a.scenario.clone(),
+        dampers: a.damping,
+        speed: a.speed,
+        seed: a.seed,
+        realisations: a.realisations,
+    };
+    let mc = MonteCarloStudy::new(&spec, base, backend).map_err(cli_err)?;
+    let shard = a.study.shard.unwrap_or(Shard::ALL);
+    let header = mc.header(shard);
+    let n = shard.len_of(mc.realisations);
+    let mut writer = match &a.output {
+        Some(p) => {
+            let (format, sink) = Sink::open(Some(p), false)?;
+            Some(RowWriter::new(sink, format, &header)?)
+        }
+        None => None,
+    };
+    let start = std::time::Instant::now();
+    let (bar, mut eval) = evaluator(&a.exec, backend, n);
+    let values = mc
+        .run(shard, a.study.block, &mut eval, |_k, r| match writer.as_mut() {
+            Some(w) => w.push(r).map_err(|e| study::StudyError::Io(e.to_string())),
+            None => Ok(()),
+        })
+        .map_err(cli_err)?;
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let summary = values.summary();
+    if let Some(w) = writer {
+        w.finish(Some(&summary.to_json()))?.commit()?;
+    }
+    print_summary(&header, &summary, a.json);
+    eprintln!("{n} realisations (shard {shard} of {}), {wall:.2} s on backend {}", mc.realisations, backend.name());
+    if let Some(dir) = &a.study.plots {
+        if shard != Shard::ALL {
+            return Err(usage("--plots needs the whole study: draw the charts with `bogieopt merge --plots DIR`"));
+        }
+        montecarlo_charts(dir, &values)?;
+    }
+    Ok(())
+}
+
+/// The summary on standard output: a table, or JSON with the study header added.
+pub fn print_summary(header: &study::Header, s: &study::montecarlo::Summary, json: bool) {
+    if json {
+        let mut v = s.to_json();
+        v["study"] = serde_json::to_value(header).expect("header serialises");
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+    } else {
+        print!("{}", s.to_text());
+    }
+}

@@ -1,0 +1,258 @@
+//! Shared pieces of the study commands (`map`, `montecarlo`, `merge`): the run options
+//! they share with `batch`, a streaming atomic file, the evaluator with its progress bar,
+//! and the chart files.
+
+use super::batch_cmd::ExecOptions;
+use super::simulate_cmd::RunOptions;
+use super::usage;
+use crate::batch::Backend;
+use crate::sim::{Candidate, Outcome, SimError};
+use crate::study::{self, StudyError};
+use clap::Args;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The `batch` run options except the two that a map takes as factors (`--irregularity`,
+/// `--lateral-amplitude`); they mean what they mean for `batch`.
+#[derive(Args, Debug, Clone, Default)]
+pub struct MapRunOptions {
+    /// Parameter file (TOML) overriding the embedded defaults; see `bogieopt defaults`.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Vertical profiles of the two rails: independent or alike.
+    #[arg(long, value_name = "independent|alike")]
+    pub rails: Option<String>,
+    /// Contact geometry: paper (constant r0, δ0) or conicity (r_i = r0 + σλ(y − y_r)).
+    #[arg(long, value_name = "paper|conicity")]
+    pub geometry: Option<String>,
+    /// RK4 time step, s.
+    #[arg(long, value_name = "S", value_parser = super::args::parse_positive)]
+    pub dt: Option<f64>,
+    /// FASTSIM grid NXxNY (elements per strip x strips).
+    #[arg(long, value_name = "NXxNY", value_parser = super::args::parse_grid)]
+    pub grid: Option<(usize, usize)>,
+    /// FASTSIM traction bound: parabolic or elliptic.
+    #[arg(long, value_name = "parabolic|elliptic")]
+    pub bound: Option<String>,
+    /// Evaluated track length L_s after the run-in, m.
+    #[arg(long, value_name = "M", value_parser = super::args::parse_positive)]
+    pub length: Option<f64>,
+    /// Run-in length excluded from the objectives, m.
+    #[arg(long, value_name = "M", value_parser = super::args::parse_non_negative)]
+    pub run_in: Option<f64>,
+}
+
+impl MapRunOptions {
+    pub fn params(&self) -> anyhow::Result<crate::params::Params> {
+        RunOptions {
+            config: self.config.clone(),
+            irregularity: None,
+            lateral_amplitude: None,
+            rails: self.rails.clone(),
+            geometry: self.geometry.clone(),
+            dt: self.dt,
+            grid: self.grid,
+            bound: self.bound.clone(),
+            length: self.length,
+            run_in: self.run_in,
+        }
+        .params()
+    }
+}
+
+/// Sharding, blocking and outputs, shared by `map` and `montecarlo`.
+#[derive(Args, Debug, Clone)]
+pub struct StudyOptions {
+    /// Evaluate only shard I of N (I = 1..N): the points j with j mod N = I − 1.
+    /// Join the shards' --output files with `bogieopt merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<study::Shard>,
+    /// Candidates per evaluator call (changes speed and memory only, never the numbers).
+    #[arg(long, value_name = "N", default_value_t = study::DEFAULT_BLOCK, value_parser = parse_block)]
+    pub block: usize,
+    /// Write the charts (PNG and SVG) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+}
+
+fn parse_block(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=1 << 24).contains(&n) => Ok(n),
+        _ => Err(format!("{s} is not allowed: block is a whole number 1..=16777216")),
+    }
+}
+
+/// A study error as the CLI reports it (user errors exit with status 2).
+pub fn cli_err(e: StudyError) -> anyhow::Error {
+    if e.is_usage() {
+        usage(e.to_string())
+    } else {
+        anyhow::Error::new(e)
+    }
+}
+
+/// A file written through a temporary file in the same folder and renamed on `commit`; a
+/// failed or interrupted run leaves no half-written file (the temporary is removed on drop).
+pub struct AtomicFile {
+    tmp: PathBuf,
+    path: PathBuf,
+    w: Option<BufWriter<std::fs::File>>,
+}
+
+impl AtomicFile {
+    pub fn create(path: &Path) -> anyhow::Result<AtomicFile> {
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
+        let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+        let f = std::fs::File::create(&tmp).map_err(|e| usage(format!("cannot write {}: {e}", path.display())))?;
+        Ok(AtomicFile { tmp, path: path.to_path_buf(), w: Some(BufWriter::with_capacity(1 << 20, f)) })
+    }
+    pub fn commit(mut self) -> anyhow::Result<()> {
+        let w = self.w.take().expect("not committed twice");
+        let f = w.into_inner().map_err(|e| anyhow::anyhow!("writing {}: {e}", self.path.display()))?;
+        f.sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)?;
+        Ok(())
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.w.as_mut().expect("open").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.w.as_mut().expect("open").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.w.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Where a study's rows go: an atomic file (format from its name) or standard output
+/// (JSON with `--json`, CSV otherwise).
+pub enum Sink {
+    File(AtomicFile),
+    Stdout(BufWriter<std::io::Stdout>),
+}
+
+impl Sink {
+    pub fn open(path: Option<&Path>, json: bool) -> anyhow::Result<(study::Format, Sink)> {
+        Ok(match path {
+            Some(p) => (study::Format::of_path(p), Sink::File(AtomicFile::create(p)?)),
+            None => (
+                if json { study::Format::Json } else { study::Format::Csv },
+                Sink::Stdout(BufWriter::new(std::io::stdout())),
+            ),
+        })
+    }
+    /// Renames the file into place (or flushes standard output).
+    pub fn commit(self) -> anyhow::Result<()> {
+        match self {
+            Sink::File(f) => f.commit(),
+            Sink::Stdout(mut s) => Ok(s.flush()?),
+        }
+    }
+}
+
+impl Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Sink::File(f) => f.write(buf),
+            Sink::Stdout(s) => s.write(buf),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Sink::File(f) => f.flush(),
+            Sink::Stdout(s) => s.flush(),
+        }
+    }
+}
+
+/// The evaluator of a study command: [`study::eval_block`] on the chosen backend and
+/// threads, with a progress bar over `points` (position, rate and ETA on standard error).
+pub fn evaluator(
+    exec: &ExecOptions,
+    backend: Backend,
+    points: u64,
+) -> (indicatif::ProgressBar, impl FnMut(&[Candidate]) -> Result<Vec<Outcome>, SimError>) {
+    let bar = super::progress::bar(points, "points");
+    let b = bar.clone();
+    let threads = exec.threads;
+    let width = backend.width() as u64;
+    let mut done = 0u64;
+    let eval = move |c: &[Candidate]| {
+        let tick = || b.inc(width);
+        let r = study::eval_block(c, backend, threads, Some(&tick));
+        done += c.len() as u64;
+        b.set_position(done);
+        r
+    };
+    (bar, eval)
+}
+
+/// Writes `name`.png and `name`.svg into `dir`.
+pub fn write_chart(dir: &Path, name: &str, chart: anyhow::Result<(Vec<u8>, String)>) -> anyhow::Result<()> {
+    let (png, svg) = chart?;
+    std::fs::create_dir_all(dir).map_err(|e| usage(format!("cannot create {}: {e}", dir.display())))?;
+    super::output::write_atomic(&dir.join(format!("{name}.png")), &png)?;
+    super::output::write_atomic(&dir.join(format!("{name}.svg")), svg.as_bytes())?;
+    eprintln!("wrote {}", dir.join(format!("{name}.png|svg")).display());
+    Ok(())
+}
+
+/// Charts of a whole map: Figure 2 style when its factors allow, a heat map when exactly
+/// two factors vary.
+pub fn map_charts(dir: &Path, spec: &study::MapSpec, rows: &[study::Row]) -> anyhow::Result<()> {
+    use crate::report::study_plots as sp;
+    let mut any = false;
+    if let Some(f) = study::map::figure2(spec, rows) {
+        let title = format!("Wear Γw against the damper set ({}), one line per speed", spec.scenario.join(","));
+        write_chart(dir, "figure2", sp::figure2(&f, &title))?;
+        any = true;
+    }
+    if let Some(h) = study::map::heatmap(spec, rows) {
+        let title = format!("Wear Γw (N) over {} and {}", h.y_name, h.x_name);
+        write_chart(dir, "heatmap", sp::heatmap(&h, &title))?;
+        any = true;
+    }
+    if !any {
+        eprintln!("no chart for this map: Figure 2 needs speeds, irregularity levels and at most one damper varying; a heat map needs exactly two factors varying");
+    }
+    Ok(())
+}
+
+/// Charts of a Monte Carlo: histograms of Γw, Γc, Γs and the convergence of mean Γw.
+pub fn montecarlo_charts(dir: &Path, v: &study::montecarlo::Values) -> anyhow::Result<()> {
+    use crate::report::study_plots as sp;
+    let s = v.summary();
+    let marks = |d: &study::stats::Distribution| {
+        vec![("mean".to_string(), d.mean), ("p5".to_string(), d.p5), ("p95".to_string(), d.p95)]
+    };
+    let mut safety_marks = marks(&s.safety);
+    safety_marks.push(("Prud'homme limit".into(), s.safety_limit));
+    let panels = [
+        sp::HistPanel {
+            values: &v.wear,
+            title: format!("wear Γw, {} realisations", s.wear.n),
+            x_desc: "Γw (N)".into(),
+            marks: marks(&s.wear),
+        },
+        sp::HistPanel {
+            values: &v.comfort,
+            title: "comfort Γc".into(),
+            x_desc: "Γc (m/s²)".into(),
+            marks: marks(&s.comfort),
+        },
+        sp::HistPanel { values: &v.safety, title: "safety Γs".into(), x_desc: "Γs (N)".into(), marks: safety_marks },
+    ];
+    write_chart(dir, "histogram", sp::histograms(&panels))?;
+    let c = study::montecarlo::convergence(&v.wear);
+    write_chart(dir, "convergence", sp::convergence(&c, "Running mean of Γw over realisations", "mean Γw (N)"))?;
+    Ok(())
+}
