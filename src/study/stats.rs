@@ -68,14 +68,17 @@ pub fn distribution(x: &[f64]) -> Distribution {
     }
 }
 
-/// The 0.975 quantile of Student's t with `df` degrees of freedom: exact for df = 1, 2,
-/// otherwise the Cornish–Fisher expansion in 1/df of Abramowitz & Stegun 26.7.5 (four
-/// terms), within 1e-3 of the tables from df = 3 on and exact in the limit.
+/// The 0.975 quantile of Student's t with `df` degrees of freedom: exact for df = 1, 2
+/// (closed forms), the tabulated values for df = 3, 4, otherwise the Cornish–Fisher
+/// expansion in 1/df of Abramowitz & Stegun 26.7.5 (four terms), within 1e-3 of the tables
+/// from df = 5 on and exact in the limit.
 pub fn student_t_975(df: u64) -> f64 {
     match df {
         0 => f64::NAN,
         1 => 12.706_204_736_174_7,  // tan(0.475 π)
         2 => 4.302_652_729_749_464, // (2p − 1)/sqrt(2 p (1 − p)) at p = 0.975
+        3 => 3.182_446_305,         // tables (the expansion is 4e-3 low here)
+        4 => 2.776_445_105,
         _ => {
             let z = Z95;
             let n = df as f64;
@@ -158,9 +161,9 @@ mod tests {
     fn t_quantiles_match_the_tables() {
         // Two-sided 95 % critical values of Student's t (e.g. Abramowitz & Stegun Table 26.10,
         // NIST/SEMATECH e-Handbook 1.3.6.7.2), 3 decimals.
-        for (df, t) in [(1, 12.706), (2, 4.303), (3, 3.182), (5, 2.571), (10, 2.228), (30, 2.042), (120, 1.980)] {
+        for (df, t) in [(1, 12.706), (2, 4.303), (3, 3.182), (4, 2.776), (5, 2.571), (10, 2.228), (30, 2.042), (120, 1.980)] {
             let got = student_t_975(df);
-            assert!((got - t).abs() < 1.5e-3, "df {df}: {got} vs table {t}");
+            assert!((got - t).abs() < 1e-3, "df {df}: {got} vs table {t}");
         }
         assert!((student_t_975(1_000_000) - 1.95996).abs() < 1e-5);
     }
