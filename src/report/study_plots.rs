@@ -75,7 +75,8 @@ fn range(v: impl Iterator<Item = f64>, from_zero: bool) -> Option<(f64, f64)> {
     if from_zero && lo >= 0.0 {
         lo = 0.0;
     }
-    if hi - lo <= 0.0 {
+    // A spread below 1e-9 relative is rounding, not a trend: draw it as a constant.
+    if hi - lo <= 1e-9 * hi.abs().max(lo.abs()) {
         let d = if hi == 0.0 { 1.0 } else { hi.abs() * 0.05 };
         return Some((lo - d, hi + d));
     }

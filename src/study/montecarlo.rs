@@ -241,7 +241,7 @@ mod tests {
         Outcome {
             wear: k,
             comfort: 1.0,
-            safety: if c.realisation % 10 == 0 { 2e5 } else { 1.0 },
+            safety: if c.realisation.is_multiple_of(10) { 2e5 } else { 1.0 },
             safety_limit: 1e5,
             status: Status::Ok,
             max_lateral_displacement: 0.0,
