@@ -6,10 +6,14 @@ pub mod contact_cmd;
 pub mod geometry_cmd;
 pub mod lock;
 pub mod optimize_check;
+pub mod map_cmd;
+pub mod merge_cmd;
+pub mod montecarlo_cmd;
 pub mod optimize_cmd;
 pub mod output;
 pub mod progress;
 pub mod simulate_cmd;
+pub mod study_io;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
@@ -57,6 +61,12 @@ pub enum Command {
     Contact(contact_cmd::ContactArgs),
     /// One rigid wheel-rail contact-geometry evaluation (S1002/UIC60 by default), --table, --plot.
     Geometry(geometry_cmd::GeometryArgs),
+    /// Full-factorial map over dampers, speed, irregularity, scenario, seed (paper Figure 2 by default).
+    Map(map_cmd::MapArgs),
+    /// Distributions of Γw, Γc, Γs over N track realisations of one design.
+    Montecarlo(montecarlo_cmd::MonteCarloArgs),
+    /// Join the shard files of one `map` or `montecarlo` run (--shard I/N) into the unsharded result.
+    Merge(merge_cmd::MergeArgs),
     /// Print the embedded default parameter file (TOML), a template for --config.
     Defaults,
 }
@@ -83,6 +93,9 @@ pub fn main() -> i32 {
             optimize_cmd::run(a)
         }
         Command::Geometry(a) => geometry_cmd::run(a),
+        Command::Map(a) => map_cmd::run(a),
+        Command::Montecarlo(a) => montecarlo_cmd::run(a),
+        Command::Merge(a) => merge_cmd::run(a),
         Command::Defaults => {
             print!("{}", crate::params::DEFAULTS_TOML);
             Ok(())
