@@ -49,9 +49,15 @@ const ROLL: [(f64, f64, f64); 21] = [
 
 /// (case index into ROLL, |YCP(TR)| mm, DELTCP(TR) rad) of the non-flanging wheel
 /// (mbench_a22_left.ref_out) and of the flanging wheel (mbench_a22_right.ref_out, |δ|).
-const NON_FLANGING: [(usize, f64, f64); 4] = [(3, 755.9669, 0.0152), (4, 756.5056, 0.0134), (6, 757.2358, 0.0110), (12, 758.0210, 0.0084)];
-const FLANGING: [(usize, f64, f64); 5] =
-    [(10, 727.0855, 0.2905), (13, 718.4931, 1.1591), (14, 719.0445, 1.0634), (16, 719.8316, 0.9501), (20, 721.0880, 0.7992)];
+const NON_FLANGING: [(usize, f64, f64); 4] =
+    [(3, 755.9669, 0.0152), (4, 756.5056, 0.0134), (6, 757.2358, 0.0110), (12, 758.0210, 0.0084)];
+const FLANGING: [(usize, f64, f64); 5] = [
+    (10, 727.0855, 0.2905),
+    (13, 718.4931, 1.1591),
+    (14, 719.0445, 1.0634),
+    (16, 719.8316, 0.9501),
+    (20, 721.0880, 0.7992),
+];
 
 #[test]
 fn centred_wheelset_matches_the_independent_rigid_point() {
@@ -110,7 +116,8 @@ fn flange_contact_begins_between_5_and_7_mm() {
     // First shift towards the left rail where the left wheel's touching point is on the flange
     // (contact angle above 0.8 rad, the S1002 flange flank is at 70°).
     let k0 = (0..tab.n).find(|&k| tab.node_y(k) >= 0.0).unwrap();
-    let onset = (k0..tab.n).find(|&k| tab.at(k, bogieopt::geometry::table::DELTA_LEFT) > 0.8).map(|k| tab.node_y(k)).unwrap();
+    let onset =
+        (k0..tab.n).find(|&k| tab.at(k, bogieopt::geometry::table::DELTA_LEFT) > 0.8).map(|k| tab.node_y(k)).unwrap();
     assert!((0.005..=0.007).contains(&onset), "onset {onset}");
     // Mirror symmetry of the symmetric pairing: the right wheel at −y.
     for &y in &[0.002, 0.0063, 0.01] {

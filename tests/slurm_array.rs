@@ -13,7 +13,8 @@ const BIN: &str = env!("CARGO_BIN_EXE_bogieopt");
 const MAP: &str = "map --irregularity low,high --speed 20,40 --cy 0,1e5 --length 15 --run-in 5";
 
 fn slurm_conf() -> Option<PathBuf> {
-    let p = std::env::var_os("SLURM_CONF").map(PathBuf::from).unwrap_or_else(|| "/tmp/bogieopt-slurm/slurm.conf".into());
+    let p =
+        std::env::var_os("SLURM_CONF").map(PathBuf::from).unwrap_or_else(|| "/tmp/bogieopt-slurm/slurm.conf".into());
     p.exists().then_some(p)
 }
 
@@ -31,7 +32,9 @@ fn a_slurm_job_array_of_a_map_merges_into_the_unsharded_run() {
     let state = conf.as_deref().and_then(node_state);
     let (Some(conf), Some(state)) = (conf, state) else {
         assert!(!required, "no Slurm cluster answers (start one with tests/slurm/cluster.sh start)");
-        eprintln!("skipped: no Slurm cluster (tests/slurm/cluster.sh start; BOGIEOPT_REQUIRE_SLURM=1 makes this a failure)");
+        eprintln!(
+            "skipped: no Slurm cluster (tests/slurm/cluster.sh start; BOGIEOPT_REQUIRE_SLURM=1 makes this a failure)"
+        );
         return;
     };
     assert!(state.contains("idle") || state.contains("mix") || state.contains("alloc"), "node state `{state}`");
@@ -66,7 +69,13 @@ fn a_slurm_job_array_of_a_map_merges_into_the_unsharded_run() {
             .collect::<Vec<_>>()
             .join("\n")
     };
-    assert!(o.status.success(), "sbatch: {} {}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr), logs());
+    assert!(
+        o.status.success(),
+        "sbatch: {} {}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+        logs()
+    );
 
     let shards: Vec<String> = (1..=4).map(|i| dir.join(format!("shard-{i}.csv")).display().to_string()).collect();
     let merged = dir.join("merged.csv");

@@ -19,7 +19,13 @@ fn ok(args: &[&str]) -> Output {
 
 fn refused(args: &[&str]) -> String {
     let o = bogieopt(args);
-    assert_eq!(o.status.code(), Some(2), "bogieopt {} should exit 2: {}", args.join(" "), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "bogieopt {} should exit 2: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stderr).to_string()
 }
 
@@ -94,7 +100,8 @@ fn montecarlo_numbers_do_not_depend_on_block_size_or_threads() {
         for f in ["mean", "std", "p5", "p50", "p95"] {
             assert!(v[k][f].is_number(), "{k}.{f}");
         }
-        let (lo, hi, m) = (v[k]["ci95"][0].as_f64().unwrap(), v[k]["ci95"][1].as_f64().unwrap(), v[k]["mean"].as_f64().unwrap());
+        let (lo, hi, m) =
+            (v[k]["ci95"][0].as_f64().unwrap(), v[k]["ci95"][1].as_f64().unwrap(), v[k]["mean"].as_f64().unwrap());
         assert!(lo < m && m < hi, "{k}: the mean lies inside its interval");
         assert!(v[k]["p5"].as_f64().unwrap() <= v[k]["p50"].as_f64().unwrap());
     }
@@ -245,7 +252,21 @@ fn map_plots_and_json_rows_have_the_batch_shape() {
         assert!(std::fs::metadata(d.join(f)).unwrap().len() > 1000, "{f}");
     }
     // Two factors varying: a heat map with the optimum marked.
-    let o = ok(&["map", "--irregularity", "high", "--speed", "40", "--cx", "1e4,1e5", "--cy", "0,1e5", "--length", "15", "--plots", &p]);
+    let o = ok(&[
+        "map",
+        "--irregularity",
+        "high",
+        "--speed",
+        "40",
+        "--cx",
+        "1e4,1e5",
+        "--cy",
+        "0,1e5",
+        "--length",
+        "15",
+        "--plots",
+        &p,
+    ]);
     let min_line = String::from_utf8_lossy(&o.stderr).to_string();
     assert!(min_line.contains("lowest Γw"), "{min_line}");
     let svg = read(&d.join("heatmap.svg"));

@@ -65,7 +65,8 @@ pub fn run(a: GeometryArgs) -> anyhow::Result<()> {
         return Err(usage(format!("--yaw: {} rad is not allowed (|yaw| <= 0.05 rad)", a.yaw)));
     }
     let read = |p: &PathBuf, kind: ProfileKind| -> anyhow::Result<crate::geometry::Profile> {
-        let text = std::fs::read_to_string(p).map_err(|e| usage(format!("--{kind}: cannot read {}: {e}", p.display())))?;
+        let text =
+            std::fs::read_to_string(p).map_err(|e| usage(format!("--{kind}: cannot read {}: {e}", p.display())))?;
         parse_simpack(&text, &p.display().to_string(), Some(kind)).map_err(|e| usage(e.to_string()))
     };
     let wheel = match &a.wheel {

@@ -177,6 +177,7 @@ impl Write for Sink {
 /// The evaluator of a study command: the command's one long-lived [`Evaluator`] (thread
 /// pool, track cache) on the chosen backend and threads, with a progress bar over `points`
 /// (position, rate and ETA on standard error; advanced within a block by its steps).
+#[allow(clippy::type_complexity)] // an impl-Trait closure cannot be named by a type alias
 pub fn evaluator(
     exec: &ExecOptions,
     backend: Backend,

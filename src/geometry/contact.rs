@@ -222,12 +222,22 @@ impl GeometryParams {
     pub fn validate(&self) -> Result<(), GeometryError> {
         check("gauge", self.gauge, (1.0..=2.0).contains(&self.gauge), "in [1.0, 2.0] m")?;
         check("gauge_depth", self.gauge_depth, (0.0..=0.03).contains(&self.gauge_depth), "in [0, 0.03] m")?;
-        check("flange_back_spacing", self.flange_back_spacing, (0.9..=1.9).contains(&self.flange_back_spacing), "in [0.9, 1.9] m")?;
+        check(
+            "flange_back_spacing",
+            self.flange_back_spacing,
+            (0.9..=1.9).contains(&self.flange_back_spacing),
+            "in [0.9, 1.9] m",
+        )?;
         check("flange_back_pos", self.flange_back_pos, (-0.2..=0.0).contains(&self.flange_back_pos), "in [-0.2, 0] m")?;
         check("nominal_radius", self.nominal_radius, (0.2..=0.8).contains(&self.nominal_radius), "in [0.2, 0.8] m")?;
         check("rail_incline", self.rail_incline, self.rail_incline.abs() <= 0.1, "|incline| <= 0.1 rad")?;
         check("smoothing", self.smoothing, self.smoothing >= 0.0, ">= 0 m^3")?;
-        check("flange_split_angle", self.flange_split_angle, (0.2..=1.4).contains(&self.flange_split_angle), "in [0.2, 1.4] rad")?;
+        check(
+            "flange_split_angle",
+            self.flange_split_angle,
+            (0.2..=1.4).contains(&self.flange_split_angle),
+            "in [0.2, 1.4] rad",
+        )?;
         check("youngs_modulus", self.youngs_modulus, self.youngs_modulus > 0.0, "> 0 Pa")?;
         check("poisson", self.poisson, (0.0..0.5).contains(&self.poisson), "in [0, 0.5)")
     }
@@ -235,7 +245,11 @@ impl GeometryParams {
 
 impl ProfilePair {
     /// Builds the splines, places the profiles on the track.
-    pub fn new(wheel: &super::simpack::Profile, rail: &super::simpack::Profile, params: GeometryParams) -> Result<Self, GeometryError> {
+    pub fn new(
+        wheel: &super::simpack::Profile,
+        rail: &super::simpack::Profile,
+        params: GeometryParams,
+    ) -> Result<Self, GeometryError> {
         params.validate()?;
         let prof = |e: String, what: &str| GeometryError::Profile(format!("{what} profile: {e}"));
         // Optional inclination of the rail, then re-origin at its highest point.
@@ -259,9 +273,10 @@ impl ProfilePair {
                 });
             }
         }
-        let rail_g = ProfileGraph::from_points(&ru, &rz, &rail.weight, params.smoothing, GRAPH_H).map_err(|e| prof(e, "rail"))?;
-        let wheel_g =
-            ProfileGraph::from_points(&wheel.u, &wheel.z, &wheel.weight, params.smoothing, GRAPH_H).map_err(|e| prof(e, "wheel"))?;
+        let rail_g = ProfileGraph::from_points(&ru, &rz, &rail.weight, params.smoothing, GRAPH_H)
+            .map_err(|e| prof(e, "rail"))?;
+        let wheel_g = ProfileGraph::from_points(&wheel.u, &wheel.z, &wheel.weight, params.smoothing, GRAPH_H)
+            .map_err(|e| prof(e, "wheel"))?;
         // Gauge point: walking from the rail top towards the gauge side, first z = gauge_depth.
         let k0 = (((0.0 - rail_g.u0) / rail_g.h).round().max(0.0) as usize).min(rail_g.len() - 1);
         let mut k = k0;
@@ -504,7 +519,11 @@ impl ProfilePair {
             }
             // Not bracketed yet: secant extrapolation, at least doubling the step.
             let sec = -fb * (b - a) / (fb - fa);
-            step = if sec.is_finite() && sec.abs() > 0.0 { sec.signum() * sec.abs().max(2.0 * step.abs()) } else { 2.0 * step };
+            step = if sec.is_finite() && sec.abs() > 0.0 {
+                sec.signum() * sec.abs().max(2.0 * step.abs())
+            } else {
+                2.0 * step
+            };
             a = b;
             fa = fb;
             tries += 1;
@@ -555,9 +574,13 @@ impl ProfilePair {
         }
         // Axle height: both wheels touch (their minima agree to the iteration tolerance).
         let zaxle = -0.5 * (mins[0] + mins[1]);
-        Ok((ContactSolution { y, yaw, roll, z: zaxle - self.params.nominal_radius, left: wheels[0], right: wheels[1] }, mins))
+        Ok((
+            ContactSolution { y, yaw, roll, z: zaxle - self.params.nominal_radius, left: wheels[0], right: wheels[1] },
+            mins,
+        ))
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn point(&self, sigma: f64, y: f64, rot: &DMat3, rho: f64, alpha: f64, t: f64, gap: f64) -> ContactPoint {
         let wp = self.wheel.eval(t).expect("candidate inside the wheel profile");
         let q = self.locus(sigma, t, wp, rot, rho, alpha);

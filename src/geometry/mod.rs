@@ -28,12 +28,14 @@ pub const UIC60_PRR: &str = include_str!("../../assets/profiles/MBench_UIC60_v3.
 
 /// The embedded wheel profile.
 pub fn default_wheel() -> Profile {
-    parse_simpack(S1002_PRW, "embedded MBench_S1002_v3.prw", Some(ProfileKind::Wheel)).expect("embedded wheel profile parses")
+    parse_simpack(S1002_PRW, "embedded MBench_S1002_v3.prw", Some(ProfileKind::Wheel))
+        .expect("embedded wheel profile parses")
 }
 
 /// The embedded rail profile.
 pub fn default_rail() -> Profile {
-    parse_simpack(UIC60_PRR, "embedded MBench_UIC60_v3.prr", Some(ProfileKind::Rail)).expect("embedded rail profile parses")
+    parse_simpack(UIC60_PRR, "embedded MBench_UIC60_v3.prr", Some(ProfileKind::Rail))
+        .expect("embedded rail profile parses")
 }
 
 /// The benchmark pairing (S1002 on UIC60 1:40, gauge 1435 mm at 14 mm, flange backs 1360 mm).

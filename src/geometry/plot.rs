@@ -28,7 +28,8 @@ pub fn geometry_png(t: &GeometryTable, width: u32, height: u32) -> Result<Vec<u8
         let (top, bottom) = root.split_vertically(height / 2);
         let ys: Vec<f64> = (0..t.n).map(|k| t.node_y(k) * 1e3).collect();
         let (x0, x1) = (ys[0], ys[t.n - 1]);
-        let dr: Vec<f64> = (0..t.n).map(|k| (t.at(k, super::table::R_LEFT) - t.at(k, super::table::R_RIGHT)) * 1e3).collect();
+        let dr: Vec<f64> =
+            (0..t.n).map(|k| (t.at(k, super::table::R_LEFT) - t.at(k, super::table::R_RIGHT)) * 1e3).collect();
         let (lo, hi) = dr.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| (a.0.min(v), a.1.max(v)));
         let mut c = ChartBuilder::on(&top)
             .caption("Rolling-radius difference r_L − r_R", ("sans-serif", 18))
@@ -47,7 +48,9 @@ pub fn geometry_png(t: &GeometryTable, width: u32, height: u32) -> Result<Vec<u8
             .build_cartesian_2d(x0..x1, 0.0..1.3)
             .map_err(pe)?;
         c.configure_mesh().x_desc("lateral shift y − y_r (mm)").y_desc("δ (rad)").draw().map_err(pe)?;
-        for (f, col, name) in [(DELTA_LEFT, RGBColor(31, 119, 180), "left"), (DELTA_RIGHT, RGBColor(255, 127, 14), "right")] {
+        for (f, col, name) in
+            [(DELTA_LEFT, RGBColor(31, 119, 180), "left"), (DELTA_RIGHT, RGBColor(255, 127, 14), "right")]
+        {
             c.draw_series(LineSeries::new(ys.iter().cloned().zip((0..t.n).map(|k| t.at(k, f))), col.stroke_width(2)))
                 .map_err(pe)?
                 .label(name)

@@ -167,9 +167,11 @@ pub fn parse_simpack(text: &str, source_name: &str, expect: Option<ProfileKind>)
                 let names = ["y", "z", "weight"];
                 let mut v = [0.0, 0.0, 1.0];
                 for (j, c) in cols.iter().enumerate() {
-                    v[j] = c.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                        field_err(ln, names[j], c, "a finite number")
-                    })?;
+                    v[j] = c
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| field_err(ln, names[j], c, "a finite number"))?;
                 }
                 if !(v[2] > 0.0) {
                     return Err(field_err(ln, "weight", cols[2], "> 0"));
@@ -266,10 +268,16 @@ pub fn parse_simpack(text: &str, source_name: &str, expect: Option<ProfileKind>)
         return Err(ProfileError::File { source_name: name, message: "`point.begin` without `point.end`".into() });
     }
     if k.version.is_none() {
-        return Err(ProfileError::File { source_name: name, message: "missing `header.begin … version = 1 … header.end`".into() });
+        return Err(ProfileError::File {
+            source_name: name,
+            message: "missing `header.begin … version = 1 … header.end`".into(),
+        });
     }
     let Some(kind) = k.kind else {
-        return Err(ProfileError::File { source_name: name, message: "missing header field `type` (0 rail, 1 wheel)".into() });
+        return Err(ProfileError::File {
+            source_name: name,
+            message: "missing header field `type` (0 rail, 1 wheel)".into(),
+        });
     };
     if let Some(e) = expect {
         if e != kind {
@@ -294,7 +302,9 @@ pub fn parse_simpack(text: &str, source_name: &str, expect: Option<ProfileKind>)
     for &(y, z, w, ln) in &raw {
         let (y, z) = (y + k.shift_y, z + k.shift_z);
         let (y, z) = (ca * y - sa * z, sa * y + ca * z);
-        if (bounded_y && !(k.bound[0]..=k.bound[1]).contains(&y)) || (bounded_z && !(k.bound[2]..=k.bound[3]).contains(&z)) {
+        if (bounded_y && !(k.bound[0]..=k.bound[1]).contains(&y))
+            || (bounded_z && !(k.bound[2]..=k.bound[3]).contains(&z))
+        {
             continue;
         }
         let y = if k.mirror_y { -y } else { y };

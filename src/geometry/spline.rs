@@ -70,7 +70,7 @@ pub fn smoothing_spline(s: &[f64], x: &[f64], w: &[f64], lambda: f64) -> CubicSp
     assert!(n >= 3 && x.len() == n && w.len() == n);
     let h: Vec<f64> = s.windows(2).map(|p| p[1] - p[0]).collect();
     let m = n - 2; // interior knots c = 1..=n-2, stored at c-1
-    // Q column c has rows c-1, c, c+1: q_lo = 1/h_{c-1}, q_mid = -1/h_{c-1} - 1/h_c, q_hi = 1/h_c.
+                   // Q column c has rows c-1, c, c+1: q_lo = 1/h_{c-1}, q_mid = -1/h_{c-1} - 1/h_c, q_hi = 1/h_c.
     let q = |r: usize, c: usize| -> f64 {
         if r + 1 == c {
             1.0 / h[c - 1]
@@ -213,7 +213,13 @@ impl ProfileGraph {
         }
         let (ua, ub) = (su.f[0], su.f[n - 1]);
         let nodes = ((ub - ua) / h).floor() as usize + 1;
-        let mut g = ProfileGraph { u0: ua, h, z: Vec::with_capacity(nodes), dz: Vec::with_capacity(nodes), d2z: Vec::with_capacity(nodes) };
+        let mut g = ProfileGraph {
+            u0: ua,
+            h,
+            z: Vec::with_capacity(nodes),
+            dz: Vec::with_capacity(nodes),
+            d2z: Vec::with_capacity(nodes),
+        };
         let mut seg = 0usize;
         for k in 0..nodes {
             let uk = (ua + k as f64 * h).min(ub);
@@ -284,8 +290,13 @@ impl ProfileGraph {
         let (z0, z1, m0, m1) = (self.z[k], self.z[k + 1], self.dz[k] * h, self.dz[k + 1] * h);
         let t2 = t * t;
         let t3 = t2 * t;
-        let z = (2.0 * t3 - 3.0 * t2 + 1.0) * z0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * z1 + (t3 - t2) * m1;
-        let dz = ((6.0 * t2 - 6.0 * t) * z0 + (3.0 * t2 - 4.0 * t + 1.0) * m0 + (-6.0 * t2 + 6.0 * t) * z1 + (3.0 * t2 - 2.0 * t) * m1) / h;
+        let z =
+            (2.0 * t3 - 3.0 * t2 + 1.0) * z0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * z1 + (t3 - t2) * m1;
+        let dz = ((6.0 * t2 - 6.0 * t) * z0
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (-6.0 * t2 + 6.0 * t) * z1
+            + (3.0 * t2 - 2.0 * t) * m1)
+            / h;
         let d2z = self.d2z[k] * (1.0 - t) + self.d2z[k + 1] * t;
         Some(GraphPoint { z, dz, d2z })
     }
@@ -300,7 +311,7 @@ mod tests {
         // A natural spline is exact for a straight line and has zero end curvature.
         let s: Vec<f64> = (0..11).map(|i| i as f64 * 0.3).collect();
         let x: Vec<f64> = s.iter().map(|v| 2.0 - 0.5 * v).collect();
-        let sp = smoothing_spline(&s, &x, &vec![1.0; 11], 0.0);
+        let sp = smoothing_spline(&s, &x, &[1.0; 11], 0.0);
         for &t in &[0.1, 1.37, 2.95] {
             let (v, d, dd) = sp.eval_in(sp.segment(t), t);
             assert!((v - (2.0 - 0.5 * t)).abs() < 1e-14 && (d + 0.5).abs() < 1e-13 && dd.abs() < 1e-12);

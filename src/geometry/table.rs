@@ -63,8 +63,19 @@ pub mod q {
     pub const HERTZ_B1: usize = 11;
     pub const HERTZ_K: usize = 12;
     pub const NAMES: [&str; super::N_SLOT] = [
-        "gap", "rolling_radius", "contact_angle", "contact_y", "contact_z", "contact_x", "rail_u", "wheel_t", "curv_a",
-        "curv_b", "hertz_a1", "hertz_b1", "hertz_k",
+        "gap",
+        "rolling_radius",
+        "contact_angle",
+        "contact_y",
+        "contact_z",
+        "contact_x",
+        "rail_u",
+        "wheel_t",
+        "curv_a",
+        "curv_b",
+        "hertz_a1",
+        "hertz_b1",
+        "hertz_k",
     ];
 }
 

@@ -161,7 +161,9 @@ mod tests {
     fn t_quantiles_match_the_tables() {
         // Two-sided 95 % critical values of Student's t (e.g. Abramowitz & Stegun Table 26.10,
         // NIST/SEMATECH e-Handbook 1.3.6.7.2), 3 decimals.
-        for (df, t) in [(1, 12.706), (2, 4.303), (3, 3.182), (4, 2.776), (5, 2.571), (10, 2.228), (30, 2.042), (120, 1.980)] {
+        for (df, t) in
+            [(1, 12.706), (2, 4.303), (3, 3.182), (4, 2.776), (5, 2.571), (10, 2.228), (30, 2.042), (120, 1.980)]
+        {
             let got = student_t_975(df);
             assert!((got - t).abs() < 1e-3, "df {df}: {got} vs table {t}");
         }
