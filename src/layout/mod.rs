@@ -45,15 +45,22 @@ impl LaneSetup {
         tail: f64,
         safety_limit: f64,
     ) -> Self {
-        let n0 = (run_in / model.speed / dt).round() as u64;
-        let n1 = (((run_in + length) / model.speed / dt).round() as u64).max(n0 + 1);
+        let (n0, n1, n_end) = window_steps(model.speed, run_in, length, dt, tail);
         let (zl, _) = track.z[0].eval(0.0);
         let (zr, _) = track.z[1].eval(0.0);
         let mut initial = State::<f64>::zero();
         initial.q[Z] = 0.5 * (zl + zr);
         initial.q[PHI] = (zl - zr) / (2.0 * model.a0);
-        LaneSetup { model, track: track_index, n0, n1, n_end: n1 + (tail / dt).ceil() as u64, initial, safety_limit }
+        LaneSetup { model, track: track_index, n0, n1, n_end, initial, safety_limit }
     }
+}
+
+/// The window [n0, n1) and the end n_end (steps) of a run at `speed` (m/s): run-in and
+/// evaluated length in m, the filter tail in s.
+pub fn window_steps(speed: f64, run_in: f64, length: f64, dt: f64, tail: f64) -> (u64, u64, u64) {
+    let n0 = (run_in / speed / dt).round() as u64;
+    let n1 = (((run_in + length) / speed / dt).round() as u64).max(n0 + 1);
+    (n0, n1, n1 + (tail / dt).ceil() as u64)
 }
 
 /// N candidates in structure-of-arrays form, lanes sorted by run length.

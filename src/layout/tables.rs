@@ -2,7 +2,7 @@
 //! per-table descriptors. This is the layout a GPU storage buffer takes as-is, and one
 //! generic function, [`hermite_sample`], samples it for every backend.
 
-use crate::track::hermite::HermiteTable;
+use crate::track::hermite::{interpolate, segment, HermiteTable};
 use crate::track::TrackRealisation;
 
 /// Tables per track realisation: left rail z, right rail z, lateral alignment y.
@@ -72,41 +72,14 @@ impl TrackTables {
 
 /// Value and derivative d/ds at arc length `s` (m) of the table `d` in `nodes`.
 ///
-/// The same arithmetic, operation for operation, as [`HermiteTable::eval`] (whose
+/// The same segment search and interpolation as [`HermiteTable::eval`] (whose
 /// documentation gives the clamping and NaN rules), so flat and nested tables give the
-/// same bits; `kernels/track.wgsl` mirrors it.
+/// same bits.
 #[inline(always)]
 pub fn hermite_sample(nodes: &[f64], d: &TableDesc, s: f64) -> (f64, f64) {
-    let last = (d.len - 1) as f64;
-    let t = (s - d.s0) / d.h;
-    let inside = ((t >= 0.0) & (t <= last)) as u8 as f64;
-    let tc = t.max(0.0).min(last);
-    let fi = tc.floor().min(last - 1.0);
-    let i = 2 * (d.offset + fi as usize);
-    let u = tc - fi;
-
-    let p0 = nodes[i];
-    let m0 = nodes[i + 1] * d.h;
-    let p1 = nodes[i + 2];
-    let m1 = nodes[i + 3] * d.h;
-
-    let u2 = u * u;
-    let u3 = u2 * u;
-    let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
-    let h10 = u3 - 2.0 * u2 + u;
-    let h01 = 3.0 * u2 - 2.0 * u3;
-    let h11 = u3 - u2;
-    let value = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1;
-
-    let d00 = 6.0 * u2 - 6.0 * u;
-    let d10 = 3.0 * u2 - 4.0 * u + 1.0;
-    let d01 = 6.0 * u - 6.0 * u2;
-    let d11 = 3.0 * u2 - 2.0 * u;
-    let slope = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / d.h;
-
-    #[allow(clippy::eq_op)] // s − s: the branch-free finiteness probe of HermiteTable::eval
-    let poison = s - s;
-    (value + poison, slope * inside + poison)
+    let (k, u, inside) = segment(d.s0, d.h, d.len, s);
+    let i = 2 * (d.offset + k);
+    interpolate([nodes[i], nodes[i + 1], nodes[i + 2], nodes[i + 3]], d.h, u, inside, s)
 }
 
 #[cfg(test)]

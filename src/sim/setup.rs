@@ -83,10 +83,8 @@ impl Candidate {
     /// `LaneSetup` formula).
     pub fn steps(&self) -> u64 {
         let p = &self.params;
-        let dt = p.integration.dt;
-        let n0 = (p.track.run_in / self.speed / dt).round() as u64;
-        let n1 = (((p.track.run_in + p.track.length) / self.speed / dt).round() as u64).max(n0 + 1);
-        n1 + (crate::sim::tail_time(p) / dt).ceil() as u64
+        let t = &p.track;
+        crate::layout::window_steps(self.speed, t.run_in, t.length, p.integration.dt, crate::sim::tail_time(p)).2
     }
 
     /// Track length the run needs: run-in + evaluated length + the filter tail

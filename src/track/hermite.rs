@@ -80,41 +80,54 @@ impl HermiteTable {
     /// control flow apart from bounds checks that cannot fail.
     #[inline(always)]
     pub fn eval(&self, s: f64) -> (f64, f64) {
-        let last = (self.value.len() - 1) as f64;
-        let t = (s - self.s0) / self.h;
-        let inside = ((t >= 0.0) & (t <= last)) as u8 as f64;
-        let tc = t.max(0.0).min(last);
-        // Segment [i, i+1] with i <= len-2, so that tc = last lies at u = 1 of the last segment.
-        let fi = tc.floor().min(last - 1.0);
-        let i = fi as usize;
-        let u = tc - fi;
-
-        let p0 = self.value[i];
-        let p1 = self.value[i + 1];
-        let m0 = self.slope[i] * self.h;
-        let m1 = self.slope[i + 1] * self.h;
-
-        let u2 = u * u;
-        let u3 = u2 * u;
-        // Hermite basis on [0, 1].
-        let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
-        let h10 = u3 - 2.0 * u2 + u;
-        let h01 = 3.0 * u2 - 2.0 * u3;
-        let h11 = u3 - u2;
-        let value = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1;
-
-        // Their derivatives with respect to u; d/ds = (1/h) d/du.
-        let d00 = 6.0 * u2 - 6.0 * u;
-        let d10 = 3.0 * u2 - 4.0 * u + 1.0;
-        let d01 = 6.0 * u - 6.0 * u2;
-        let d11 = 3.0 * u2 - 2.0 * u;
-        let slope = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / self.h;
-
-        // 0 for finite s, NaN otherwise (min/max above discard NaN).
-        #[allow(clippy::eq_op)] // deliberate: s − s is the branch-free finiteness probe
-        let poison = s - s;
-        (value + poison, slope * inside + poison)
+        let (i, u, inside) = segment(self.s0, self.h, self.value.len(), s);
+        let nodes = [self.value[i], self.slope[i], self.value[i + 1], self.slope[i + 1]];
+        interpolate(nodes, self.h, u, inside, s)
     }
+}
+
+/// The segment of `s` in a table of `len` nodes from `s0` at spacing `h`: node index i
+/// (≤ len − 2), local coordinate u ∈ [0, 1] of the clamped position, and 1 inside
+/// [s0, s_end] or 0 outside (the slope is zeroed there). Branch-light: a clamped `floor`.
+#[inline(always)]
+pub fn segment(s0: f64, h: f64, len: usize, s: f64) -> (usize, f64, f64) {
+    let last = (len - 1) as f64;
+    let t = (s - s0) / h;
+    let inside = ((t >= 0.0) & (t <= last)) as u8 as f64;
+    let tc = t.max(0.0).min(last);
+    // Segment [i, i+1] with i <= len-2, so that tc = last lies at u = 1 of the last segment.
+    let fi = tc.floor().min(last - 1.0);
+    (fi as usize, tc - fi, inside)
+}
+
+/// Value and d/ds on one segment from its end nodes `[p0, slope0, p1, slope1]`, spacing h,
+/// local coordinate u; `inside` (0/1) multiplies the slope; a non-finite `s` poisons both.
+#[inline(always)]
+pub fn interpolate(nodes: [f64; 4], h: f64, u: f64, inside: f64, s: f64) -> (f64, f64) {
+    let [p0, d0, p1, d1] = nodes;
+    let m0 = d0 * h;
+    let m1 = d1 * h;
+
+    let u2 = u * u;
+    let u3 = u2 * u;
+    // Hermite basis on [0, 1].
+    let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+    let h10 = u3 - 2.0 * u2 + u;
+    let h01 = 3.0 * u2 - 2.0 * u3;
+    let h11 = u3 - u2;
+    let value = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1;
+
+    // Their derivatives with respect to u; d/ds = (1/h) d/du.
+    let d00 = 6.0 * u2 - 6.0 * u;
+    let d10 = 3.0 * u2 - 4.0 * u + 1.0;
+    let d01 = 6.0 * u - 6.0 * u2;
+    let d11 = 3.0 * u2 - 2.0 * u;
+    let slope = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / h;
+
+    // 0 for finite s, NaN otherwise (min/max above discard NaN).
+    #[allow(clippy::eq_op)] // deliberate: s − s is the branch-free finiteness probe
+    let poison = s - s;
+    (value + poison, slope * inside + poison)
 }
 
 #[cfg(test)]
