@@ -6,8 +6,8 @@
 //! adapter it prints why and measures nothing. `BOGIEOPT_BENCH_QUICK=1` (CI, lavapipe)
 //! keeps to batches of 64 and 256 and short measurements.
 
-use bogieopt::batch::gpu::{GpuContext, GpuRunner, Mapping, Precision};
 use bogieopt::batch::build::{build_batch, DEFAULT_TRACK_CACHE_BYTES};
+use bogieopt::batch::gpu::{GpuContext, GpuRunner, Mapping, Precision};
 use bogieopt::batch::{Backend, Evaluator, TrackCache};
 use bogieopt::params::Params;
 use bogieopt::sim::Candidate;

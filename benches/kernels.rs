@@ -6,6 +6,8 @@
 //! harmonics, Ωu = 2π rad/m) over 700 m at h = 0.1 m: the inverse-FFT path against the
 //! phasor recurrence it replaced.
 //!
+//! `testbank` runs the regression testbank of `tests/data/regression/` end to end.
+//!
 //! `BOGIEOPT_BENCH_QUICK=1` (CI) shortens every measurement and skips the large batches.
 
 use bogieopt::batch::build::{build_batch, TrackCache};
@@ -134,5 +136,27 @@ fn bench_track(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_contact, bench_step, bench_track);
+/// The regression testbank (`tests/data/regression/cases.csv`: a dozen whole 600 m runs,
+/// P1–P5, both geometries, one diverging lane), end to end through a fresh `Evaluator` per
+/// iteration (thread pool, track realisations, run, finish), per CPU backend on 2 threads.
+fn bench_testbank(c: &mut Criterion) {
+    use bogieopt::batch::Evaluator;
+    let text = std::fs::read_to_string("tests/data/regression/cases.csv").expect("run from the crate root");
+    let base = Arc::new(Params::defaults());
+    let (_, _, cands) = bogieopt::cli::batch_cmd::parse_candidates(&text, &base).expect("testbank parses");
+    let steps: u64 = cands.iter().map(|c| c.steps()).sum();
+    let mut g = c.benchmark_group("testbank");
+    g.sample_size(10).throughput(Throughput::Elements(steps));
+    if quick() {
+        g.measurement_time(Duration::from_secs(1)).warm_up_time(Duration::from_millis(200));
+    }
+    for backend in [Backend::Scalar, Backend::Simd, Backend::SimdF32] {
+        g.bench_function(BenchmarkId::new(backend.name(), cands.len()), |b| {
+            b.iter(|| Evaluator::new(backend, Some(2)).unwrap().evaluate(&cands, None).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_contact, bench_step, bench_track, bench_testbank);
 criterion_main!(benches);

@@ -39,5 +39,5 @@ fn creep_forces(p0: TangentialProblem, p1: TangentialProblem, lid: u32) -> array
     }
     // strip_forces is rewritten by the next call.
     workgroupBarrier();
-    return f;
+    return array<CreepForces, 2>(fastsim_scale(f[0], c0), fastsim_scale(f[1], c1));
 }

@@ -17,10 +17,27 @@ fn is_finite(x: real) -> bool {
     return (bitcast<u32>(f32(x)) & 0x7f800000u) != 0x7f800000u;
 }
 
-// Lane::div_sqrt_f32: FASTSIM's Coulomb projection scale num/sqrt(den) in f32 for every
-// precision, as on the CPU.
-fn div_sqrt_f32(num: real, den: real) -> real {
-    return real(f32(num) / sqrt(f32(den)));
+// rsqrt_f32 of src/lane/scalar_f32.rs: 1/sqrt(x) from the bit-level estimate
+// 0x5f375a86 − bits/2 and two Newton steps (relative error below 6e-6), bit for bit the
+// CPU f32 lanes' arithmetic.
+fn rsqrt_f32(x: f32) -> f32 {
+    var y = bitcast<f32>(0x5f375a86u - (bitcast<u32>(x) >> 1u));
+    let hx = 0.5 * x;
+    y = y * (1.5 - hx * y * y);
+    return y * (1.5 - hx * y * y);
+}
+
+// Lane::rsqrt: FASTSIM's Coulomb projection scale. In f32 it is rsqrt_f32 itself. WGSL has
+// no 64-bit integers for rsqrt_f64's f64 bit-level estimate, so in f64 the f32 result
+// (6e-6) is refined by RSQRT_REAL_NEWTON (2, from the prelude) Newton steps in f64:
+// 6e-6 → 5e-11 → below f64 rounding, against the CPU's 4e-11 (hence 1e-9, not bits).
+fn rsqrt(x: real) -> real {
+    var y = real(rsqrt_f32(f32(x)));
+    let hx = real(0.5) * x;
+    for (var i = 0u; i < RSQRT_REAL_NEWTON; i++) {
+        y = y * (real(1.5) - hx * y * y);
+    }
+    return y;
 }
 
 // Lane::cbrt for the Hertz load scaling (x >= 1e-12, or NaN). WGSL has no f64 pow and no

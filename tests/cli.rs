@@ -73,7 +73,9 @@ fn bad_input_exits_2_naming_the_field() {
         (vec!["simulate", "--irregularity", "medium"], "medium"),
         (vec!["simulate", "--config", bad_toml.to_str().unwrap()], "TOML"),
         (vec!["simulate", "--config", neg_toml.to_str().unwrap()], "flange.gap"),
-        (vec!["simulate", "--backend", "gpu"], "gpu"),
+        (vec!["simulate", "--backend", "cuda"], "cuda"),
+        (vec!["simulate", "--precision", "f64"], "--precision"),
+        (vec!["simulate", "--adapter", "0"], "--adapter"),
         (vec!["optimize", "--pop", "2", "--out", d.to_str().unwrap()], "--pop"),
     ];
     for (args, needle) in cases {

@@ -173,6 +173,9 @@ fn settings(scenarios: &[&str]) -> OptimizeSettings {
         bisect_tolerance: 0.5,
         backend: Backend::Simd,
         threads: Some(2),
+        gpu: Default::default(),
+        robust: None,
+        route: None,
     }
 }
 

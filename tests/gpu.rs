@@ -3,20 +3,23 @@
 //! `BOGIEOPT_REQUIRE_GPU=1` (set by `.ci/run`), which makes a missing adapter a failure.
 #![cfg(feature = "gpu")]
 
-use bogieopt::batch::gpu::{self, GpuContext, GpuRunner, Precision};
-use bogieopt::batch::build::DEFAULT_TRACK_CACHE_BYTES;
-use bogieopt::batch::{evaluate, Backend, TrackCache};
+use bogieopt::batch::gpu::{self, Mapping};
+use bogieopt::batch::{evaluate, Backend, Evaluator, GpuOptions, Precision};
 use bogieopt::params::{Geometry, Params};
 use bogieopt::sim::{Candidate, Outcome};
 use std::sync::Arc;
 
-fn runner() -> Option<GpuRunner> {
-    let spec = std::env::var("BOGIEOPT_ADAPTER").ok();
-    match GpuContext::open(spec.as_deref()) {
-        Ok(ctx) => {
-            eprintln!("GPU tests on {} ({:?}), f64: {}", ctx.info.name, ctx.info.device_type, ctx.has_f64);
-            Some(GpuRunner::new(ctx))
+/// The evaluator every command builds for `--backend gpu --precision P`
+/// (`BOGIEOPT_ADAPTER` picks the adapter), or None (skip) where no adapter exists.
+fn gpu_evaluator(precision: Precision) -> Option<Evaluator> {
+    let adapter = std::env::var("BOGIEOPT_ADAPTER").ok();
+    match Evaluator::with_gpu(Backend::Gpu, Some(2), GpuOptions { adapter: adapter.clone(), precision: Precision::F32 })
+    {
+        Ok(ev) if precision == Precision::F32 => {
+            eprintln!("GPU tests on {}", ev.describe());
+            Some(ev)
         }
+        Ok(_) => Some(Evaluator::with_gpu(Backend::Gpu, Some(2), GpuOptions { adapter, precision }).unwrap()),
         Err(e) if gpu::gpu_required() => panic!("BOGIEOPT_REQUIRE_GPU=1 but no usable adapter: {e}"),
         Err(e) => {
             eprintln!("skipping GPU test (set BOGIEOPT_REQUIRE_GPU=1 to make this a failure): {e}");
@@ -25,13 +28,14 @@ fn runner() -> Option<GpuRunner> {
     }
 }
 
+fn has_f64() -> bool {
+    let mut ev = gpu_evaluator(Precision::F32).expect("checked by the caller");
+    ev.gpu_runner().unwrap().ctx.has_f64
+}
+
 /// 12 candidates (the GPU pads to 64 lanes, the CPU SIMD layouts to 16): the five
 /// scenarios at several speeds, dampers and seeds, in both contact geometries, and one
 /// flange-less P5 lane that leaves the rails in its curve and must fail alone.
-fn cache() -> TrackCache {
-    TrackCache::new(DEFAULT_TRACK_CACHE_BYTES)
-}
-
 fn mixed_batch() -> Vec<Candidate> {
     let mut p = Params::defaults();
     p.track.run_in = 20.0;
@@ -96,32 +100,36 @@ fn assert_close(what: &str, refs: &[Outcome], got: &[Outcome], tol: f64, abs_saf
 
 #[test]
 fn gpu_f32_matches_the_f64_reference_within_1e3_and_fails_only_the_derailing_lane() {
-    let Some(mut r) = runner() else { return };
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
     let cands = mixed_batch();
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
-    let twin = evaluate(&cands, Backend::SimdF32, Some(2), None).unwrap();
-    let got = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
+    let twin = evaluate(&cands, Backend::ScalarF32, Some(2), None).unwrap();
+    let got = ev.evaluate(&cands, None).unwrap();
     let failed: Vec<usize> = got.iter().enumerate().filter(|(_, o)| !o.status.is_ok()).map(|(i, _)| i).collect();
     assert_eq!(failed, vec![4], "{:?}", got.iter().map(|o| o.status.label()).collect::<Vec<_>>());
     assert!(got[4].status.label().contains("derailed"), "{}", got[4].status.label());
     assert!(got[4].wear.is_nan() && got[4].safety.is_nan());
     assert_close("gpu f32 vs scalar f64", &reference, &got, 1e-3, 1.0);
     assert_close("gpu f32 vs cpu f32 twin", &twin, &got, 1e-3, 1.0);
-    eprintln!("stats: {:?}", r.stats);
+    eprintln!("stats: {:?}", ev.gpu_runner().unwrap().stats);
 }
 
 #[test]
 fn gpu_f64_matches_the_scalar_reference_within_1e9() {
-    let Some(mut r) = runner() else { return };
-    if !r.ctx.has_f64 {
-        eprintln!("skipping: {} has no SHADER_F64", r.ctx.info.name);
-        let err = gpu::evaluate(&mut r, &mut cache(), &mixed_batch()[..1], Precision::F64).unwrap_err();
+    if gpu_evaluator(Precision::F32).is_none() {
+        return;
+    }
+    if !has_f64() {
+        let opts = GpuOptions { adapter: std::env::var("BOGIEOPT_ADAPTER").ok(), precision: Precision::F64 };
+        let err = Evaluator::with_gpu(Backend::Gpu, Some(2), opts).unwrap_err();
+        eprintln!("skipping: no SHADER_F64 ({err})");
         assert!(err.to_string().contains("SHADER_F64"), "{err}");
         return;
     }
+    let mut ev = gpu_evaluator(Precision::F64).unwrap();
     let cands = mixed_batch();
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
-    let got = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F64).unwrap();
+    let got = ev.evaluate(&cands, None).unwrap();
     for (a, b) in reference.iter().zip(&got) {
         assert_eq!(a.status, b.status);
     }
@@ -130,22 +138,22 @@ fn gpu_f64_matches_the_scalar_reference_within_1e9() {
 
 #[test]
 fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
-    let Some(mut r) = runner() else { return };
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
     let cands = mixed_batch();
-    let all = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
+    let all = ev.evaluate(&cands, None).unwrap();
     for i in [0usize, 5, 11] {
-        let alone = gpu::evaluate(&mut r, &mut cache(), &cands[i..i + 1], Precision::F32).unwrap();
+        let alone = ev.evaluate(&cands[i..i + 1], None).unwrap();
         assert_eq!(bits(&alone[0]), bits(&all[i]), "candidate {i} alone");
     }
     let mut rev = cands.clone();
     rev.reverse();
-    let back = gpu::evaluate(&mut r, &mut cache(), &rev, Precision::F32).unwrap();
+    let back = ev.evaluate(&rev, None).unwrap();
     for (i, o) in back.iter().enumerate() {
         assert_eq!(bits(o), bits(&all[cands.len() - 1 - i]), "reversed position {i}");
     }
     // Resuming after every record block (K = record_every steps) changes nothing.
-    r.fixed_blocks = Some(1);
-    let short = gpu::evaluate(&mut r, &mut cache(), &cands[..3], Precision::F32).unwrap();
+    ev.gpu_runner().unwrap().fixed_blocks = Some(1);
+    let short = ev.evaluate(&cands[..3], None).unwrap();
     for i in 0..3 {
         assert_eq!(bits(&short[i]), bits(&all[i]), "K = 1 block, candidate {i}");
     }
@@ -155,11 +163,11 @@ fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
 fn strip_parallel_mapping_gives_the_one_invocation_numbers() {
     // The workgroup mapping adds the same strip forces in the same order, so on one device
     // it reproduces the one-invocation mapping bit for bit.
-    let Some(mut r) = runner() else { return };
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
     let cands: Vec<Candidate> = mixed_batch().into_iter().take(6).collect();
-    let lane = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
-    r.mapping = gpu::Mapping::Strips;
-    let strips = gpu::evaluate(&mut r, &mut cache(), &cands, Precision::F32).unwrap();
+    let lane = ev.evaluate(&cands, None).unwrap();
+    ev.gpu_runner().unwrap().mapping = Mapping::Strips;
+    let strips = ev.evaluate(&cands, None).unwrap();
     for (i, (a, b)) in lane.iter().zip(&strips).enumerate() {
         assert_eq!(a.status, b.status, "candidate {i}");
         assert_eq!(bits(a), bits(b), "candidate {i}: lane {a:?}\nstrips {b:?}");
@@ -180,11 +188,50 @@ fn gpu_info_lists_adapters_or_says_what_to_install_with_status_2() {
     let err = String::from_utf8_lossy(&none.stderr);
     assert_eq!(none.status.code(), Some(2), "{err}");
     assert!(err.contains("no GPU adapter") && err.contains("mesa-vulkan-drivers"), "{err}");
-    if runner().is_none() {
+    if gpu_evaluator(Precision::F32).is_none() {
         return;
     }
     let some = std::process::Command::new(bin).arg("gpu-info").output().unwrap();
     let out = String::from_utf8_lossy(&some.stdout);
     assert!(some.status.success(), "{}", String::from_utf8_lossy(&some.stderr));
     assert!(out.contains("adapter 0:") && out.contains("f64 shaders (SHADER_F64): "), "{out}");
+}
+
+/// `--backend gpu` on the command line: the same run as the f64 reference to the f32
+/// accuracy (and to 1e-9 with `--precision f64` where the adapter has it); an adapter that
+/// does not exist is a user error naming `--adapter`.
+#[test]
+fn simulate_with_backend_gpu_matches_the_reference() {
+    if gpu_evaluator(Precision::F32).is_none() {
+        return;
+    }
+    let bin = env!("CARGO_BIN_EXE_bogieopt");
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let o = std::process::Command::new(bin)
+            .args(["simulate", "--scenario", "P3", "--length", "30", "--run-in", "10", "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let reference = run(&["--backend", "scalar"]);
+    let mut cases = vec![(vec!["--backend", "gpu"], 1e-3)];
+    if has_f64() {
+        cases.push((vec!["--backend", "gpu", "--precision", "f64"], 1e-9));
+    }
+    for (args, tol) in cases {
+        let got = run(&args);
+        for k in ["wear", "comfort", "safety"] {
+            let (a, b) = (got[k].as_f64().unwrap(), reference[k].as_f64().unwrap());
+            assert!(rel(a, b) < tol, "{args:?} {k}: {a} vs {b}");
+        }
+    }
+    let o = std::process::Command::new(bin)
+        .args(["simulate", "--backend", "gpu", "--adapter", "no-such-adapter"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--adapter") && e.contains("no-such-adapter"), "{e}");
 }

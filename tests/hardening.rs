@@ -10,11 +10,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_bogieopt");
+/// The binary under test; `BOGIEOPT_TEST_BIN` runs these tests against another build (how
+/// they were checked to fail on the main from before issue 11).
+fn bin() -> String {
+    std::env::var("BOGIEOPT_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_bogieopt").to_string())
+}
 
 /// Runs bogieopt with `env`, killing it after `limit`; None if it had to be killed (it hung).
 fn run_env(args: &[&str], env: &[(&str, &str)], limit: Duration) -> Option<Output> {
-    let mut cmd = Command::new(BIN);
+    let mut cmd = Command::new(bin());
     cmd.args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
     cmd.env_remove("BOGIEOPT_TEST_ABORT_AFTER").env_remove("BOGIEOPT_TEST_FAIL_WRITE");
     for (k, v) in env {
@@ -430,6 +434,33 @@ fn unwritable_outputs_are_refused_before_any_work() {
     assert_user_error(&["batch", "--input", s(&input), "--output", s(&d)], &["--output", "folder"], limit);
     assert_user_error(&["simulate", "--trace", s(&missing)], &["--trace", s(&missing)], limit);
     assert_user_error(&strs(&opt_args(&file.join("D"))), &["--out"], limit);
+    // A folder that takes no new file, whoever runs the test (root ignores permission bits,
+    // not a file system that refuses to create files): /proc.
+    let proc_out = Path::new("/proc/bogieopt-test.csv");
+    if Path::new("/proc/self").exists() {
+        assert_user_error(&["batch", "--input", s(&input), "--output", s(proc_out)], &["--output", s(proc_out)], limit);
+        assert_user_error(&strs(&opt_args(Path::new("/proc/bogieopt-test-out"))), &["--out"], limit);
+    }
+    // A read-only folder (mode 555), where permissions apply (not as root).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let ro = d.join("readonly");
+        std::fs::create_dir_all(&ro).unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+        if std::fs::write(ro.join("probe"), "x").is_err() {
+            let target = ro.join("x.csv");
+            assert_user_error(
+                &["batch", "--input", s(&input), "--output", s(&target)],
+                &["--output", s(&target)],
+                limit,
+            );
+        } else {
+            let _ = std::fs::remove_file(ro.join("probe"));
+            eprintln!("running with permission bits ignored (root): the read-only folder case is covered by /proc");
+        }
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
     // A name of 249 characters is a valid name: its temporary must fit too.
     let long = d.join("x".repeat(245) + ".csv");
     let o = run(&["batch", "--input", s(&input), "--length", "5", "--run-in", "1", "--output", s(&long)]);
@@ -468,7 +499,7 @@ fn a_closed_pipe_ends_batch_quietly() {
         text.push_str(&format!("P5,1e5,1e3,1e5,25,{}\n", k % 2));
     }
     std::fs::write(&input, text).unwrap();
-    let mut child = Command::new(BIN)
+    let mut child = Command::new(bin())
         .args(["batch", "--input", s(&input), "--length", "1", "--run-in", "0"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

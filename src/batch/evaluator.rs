@@ -2,7 +2,7 @@
 //! cache and the backend choice; candidates in, outcomes out, in input order.
 
 use super::build::{build_batch, check_lockstep, TrackCache, DEFAULT_TRACK_CACHE_BYTES};
-use super::{cpu, Backend, Isa};
+use super::{cpu, Backend, GpuOptions, Isa};
 use crate::layout::RunBuffers;
 use crate::sim::run::{chunk_end, finish, run_steps};
 use crate::sim::{Candidate, Outcome, SimError, TraceRow};
@@ -21,9 +21,20 @@ pub struct Progress {
 /// of candidates.
 pub const DEFAULT_BLOCK_CANDIDATES: usize = 2048;
 
+/// Candidates per streamed block on the GPU backend (64 workgroups of 64). The host keeps
+/// every lane's shift-force record until the block is finished (≈ 230 kB per P5 candidate),
+/// so this bounds the host memory of a block to about 1 GB; a data-centre GPU would be
+/// better filled by 16 384 or more, which needs Γs finished while the records stream back
+/// (see `results/benchmarks.md`, GPU section). `block_candidates` may be raised.
+pub const GPU_BLOCK_CANDIDATES: usize = 4096;
+
 /// See the module documentation.
 pub struct Evaluator {
     backend: Backend,
+    gpu_options: GpuOptions,
+    /// The device, its pipelines and buffers (backend `gpu` only).
+    #[cfg(feature = "gpu")]
+    gpu: Option<super::gpu::GpuRunner>,
     threads: usize,
     pool: rayon::ThreadPool,
     isa: Isa,
@@ -54,23 +65,94 @@ impl Evaluator {
         threads: Option<usize>,
         cache_bytes: usize,
     ) -> Result<Evaluator, SimError> {
+        Self::with_options(backend, threads, cache_bytes, GpuOptions::default())
+    }
+
+    /// An evaluator on `backend`, with the GPU adapter and precision of `gpu` (used by
+    /// [`Backend::Gpu`] only). For the GPU backend the device is opened here, once: no
+    /// adapter, an unknown `--adapter` or f64 on an adapter without SHADER_F64 is an error
+    /// ([`SimError::GpuSetup`], a user error) before any work.
+    pub fn with_gpu(backend: Backend, threads: Option<usize>, gpu: GpuOptions) -> Result<Evaluator, SimError> {
+        Self::with_options(backend, threads, DEFAULT_TRACK_CACHE_BYTES, gpu)
+    }
+
+    fn with_options(
+        backend: Backend,
+        threads: Option<usize>,
+        cache_bytes: usize,
+        gpu_options: GpuOptions,
+    ) -> Result<Evaluator, SimError> {
         let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .map_err(|e| SimError::Backend(format!("cannot start {threads} worker threads: {e}")))?;
+        #[cfg(feature = "gpu")]
+        let gpu = match backend {
+            Backend::Gpu => {
+                let ctx = super::gpu::GpuContext::open(gpu_options.adapter.as_deref())
+                    .and_then(|c| c.check_precision(gpu_options.precision).map(|()| c))
+                    .map_err(|e| SimError::GpuSetup(e.to_string()))?;
+                Some(super::gpu::GpuRunner::new(ctx))
+            }
+            _ => None,
+        };
+        #[cfg(not(feature = "gpu"))]
+        if backend == Backend::Gpu {
+            return Err(SimError::GpuSetup(
+                "this build has no GPU backend: rebuild with the default cargo feature `gpu` \
+                 (cargo build --release), or use a CPU backend (--backend simd)"
+                    .into(),
+            ));
+        }
         Ok(Evaluator {
             backend,
+            gpu_options,
+            #[cfg(feature = "gpu")]
+            gpu,
             threads,
             pool,
             isa: Isa::detect(),
             cache: TrackCache::new(cache_bytes),
-            block_candidates: DEFAULT_BLOCK_CANDIDATES,
+            block_candidates: match backend {
+                Backend::Gpu => GPU_BLOCK_CANDIDATES,
+                _ => DEFAULT_BLOCK_CANDIDATES,
+            },
         })
     }
 
     pub fn backend(&self) -> Backend {
         self.backend
+    }
+    pub fn gpu_options(&self) -> &GpuOptions {
+        &self.gpu_options
+    }
+    /// The GPU runner (device, pipelines, last run's timings) of a `gpu` evaluator.
+    #[cfg(feature = "gpu")]
+    pub fn gpu_runner(&mut self) -> Option<&mut super::gpu::GpuRunner> {
+        self.gpu.as_mut()
+    }
+    /// One line naming what runs the batches: the backend, and for the GPU the adapter,
+    /// precision and mapping.
+    pub fn describe(&self) -> String {
+        #[cfg(feature = "gpu")]
+        if let Some(g) = &self.gpu {
+            return format!(
+                "gpu ({}, {}, {} mapping)",
+                g.ctx.info.name,
+                self.gpu_options.precision.name(),
+                g.mapping.name()
+            );
+        }
+        format!("{} ({} threads, {:?})", self.backend.name(), self.threads, self.isa)
+    }
+    /// Lanes per chunk (CPU) or candidates per workgroup (GPU) of this evaluator's batches.
+    pub fn width(&self) -> usize {
+        #[cfg(feature = "gpu")]
+        if let Some(g) = &self.gpu {
+            return g.mapping.lanes_per_group();
+        }
+        self.backend.width()
     }
     pub fn threads(&self) -> usize {
         self.threads
@@ -99,12 +181,13 @@ impl Evaluator {
         let mut done = 0u64;
         let mut out = Vec::with_capacity(cands.len());
         for block in cands.chunks(self.block_candidates.max(1)) {
-            let batch = build_batch(block, self.backend.width(), &mut self.cache)?;
+            let batch = build_batch(block, self.width(), &mut self.cache)?;
             // The switch point: one match per batch.
             let bufs = match self.backend {
                 Backend::Scalar | Backend::ScalarF32 | Backend::Simd | Backend::SimdF32 => {
                     cpu::run(&self.pool, self.isa, self.backend, &batch, progress, done, total)
                 }
+                Backend::Gpu => self.run_gpu(&batch, progress, done, total)?,
             };
             done += batch.total_steps();
             let sorted: Vec<Outcome> =
@@ -116,6 +199,36 @@ impl Evaluator {
             out.extend(by_input.into_iter().map(|o| o.expect("every lane evaluated")));
         }
         Ok(out)
+    }
+
+    /// One batch on the device; progress in candidate-steps between dispatches.
+    #[cfg(feature = "gpu")]
+    fn run_gpu(
+        &mut self,
+        batch: &crate::layout::Batch,
+        progress: Option<&(dyn Fn(Progress) + Sync)>,
+        done: u64,
+        total: u64,
+    ) -> Result<RunBuffers, SimError> {
+        let runner = self.gpu.as_mut().expect("a gpu evaluator holds its runner");
+        let tick = |n: u64, _: u64| {
+            if let Some(p) = progress {
+                let d: u64 = batch.n_end[..batch.len].iter().map(|&e| e.min(n)).sum();
+                p(Progress { steps_done: done + d, steps_total: total });
+            }
+        };
+        runner.run(batch, self.gpu_options.precision, Some(&tick)).map_err(|e| SimError::Backend(e.to_string()))
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn run_gpu(
+        &mut self,
+        _: &crate::layout::Batch,
+        _: Option<&(dyn Fn(Progress) + Sync)>,
+        _: u64,
+        _: u64,
+    ) -> Result<RunBuffers, SimError> {
+        unreachable!("Evaluator::with_options refuses the GPU backend without the gpu feature")
     }
 
     /// One candidate on the scalar f64 reference, with `trace` receiving the state and

@@ -70,6 +70,7 @@ pub fn run_steps(
         Backend::ScalarF32 => kernel::<f32>(batch, base, buf, n_from, n_to, None),
         Backend::Simd => dispatch::<F64x8>(isa, batch, base, buf, n_from, n_to),
         Backend::SimdF32 => dispatch::<F32x16>(isa, batch, base, buf, n_from, n_to),
+        Backend::Gpu => unreachable!("the GPU backend runs whole batches on the device, not CPU chunks"),
     }
 }
 

@@ -35,6 +35,52 @@ pub enum Backend {
     Simd,
     /// f32, 16 lanes (`F32x16`); objectives within 1e-3 relative of the reference.
     SimdF32,
+    /// The wgpu compute shaders of `kernels/` (cargo feature `gpu`), at `--precision`
+    /// (f32 by default) on `--adapter`.
+    Gpu,
+}
+
+/// Arithmetic of the GPU backend's shaders.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Precision {
+    /// f32 everywhere (every adapter): objectives within 1e-3 relative of the f64 reference.
+    #[default]
+    F32,
+    /// f64 (adapters offering SHADER_F64): within 1e-9 relative of the scalar reference.
+    F64,
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}
+
+impl std::str::FromStr for Precision {
+    type Err = String;
+    /// `--precision f32|f64`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "f32" => Ok(Precision::F32),
+            "f64" => Ok(Precision::F64),
+            _ => Err(format!("unknown precision `{s}` (allowed: f32, f64)")),
+        }
+    }
+}
+
+/// Where and how the GPU backend runs (ignored by the CPU backends).
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct GpuOptions {
+    /// Adapter by index or by a case-insensitive part of its name (`gpu-info` lists them);
+    /// None: the first discrete, integrated, virtual, then CPU device.
+    #[serde(default)]
+    pub adapter: Option<String>,
+    #[serde(default)]
+    pub precision: Precision,
 }
 
 impl Backend {
@@ -44,6 +90,8 @@ impl Backend {
             Backend::Scalar | Backend::ScalarF32 => 1,
             Backend::Simd => 8,
             Backend::SimdF32 => 16,
+            // The default mapping's candidates per workgroup (one invocation per candidate).
+            Backend::Gpu => 64,
         }
     }
     pub fn name(self) -> &'static str {
@@ -52,6 +100,7 @@ impl Backend {
             Backend::ScalarF32 => "scalar-f32",
             Backend::Simd => "simd",
             Backend::SimdF32 => "simd-f32",
+            Backend::Gpu => "gpu",
         }
     }
 }

@@ -4,7 +4,7 @@ use super::args::parse_positive;
 use super::output::write_atomic;
 use super::simulate_cmd::RunOptions;
 use super::usage;
-use crate::batch::{Backend, Evaluator, Progress};
+use crate::batch::{Backend, Evaluator, GpuOptions, Precision, Progress};
 use crate::params::Params;
 use crate::sim::{Candidate, Outcome};
 use clap::Args;
@@ -35,10 +35,19 @@ pub struct BatchArgs {
 #[derive(Args, Debug, Clone)]
 pub struct ExecOptions {
     /// Kernel backend: scalar (f64 reference), scalar-f32 (f32 twin of the GPU shader),
-    /// simd (f64, 8 lanes) or simd-f32 (16 lanes).
+    /// simd (f64, 8 lanes), simd-f32 (16 lanes) or gpu (wgpu compute shaders, see
+    /// --precision, --adapter, `bogieopt gpu-info`).
     /// Default: scalar for `simulate`, simd for the batch commands.
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
+    /// Arithmetic of --backend gpu: f32 (every adapter) or f64 (adapters with SHADER_F64).
+    /// The CPU backends name their precision themselves (simd, simd-f32).
+    #[arg(long, value_enum, value_name = "P")]
+    pub precision: Option<Precision>,
+    /// GPU adapter for --backend gpu: its index or part of its name, as `bogieopt gpu-info`
+    /// lists them (default: the first discrete, integrated, virtual, then CPU device).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub adapter: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N", value_parser = parse_threads, allow_hyphen_values = true)]
     pub threads: Option<usize>,
@@ -53,13 +62,33 @@ fn parse_threads(s: &str) -> Result<usize, String> {
 }
 
 impl ExecOptions {
+    /// The backend (`default` where none was given); --precision and --adapter only with
+    /// --backend gpu.
     pub fn backend(&self, default: Backend) -> anyhow::Result<Backend> {
-        Ok(self.backend.unwrap_or(default))
+        let b = self.backend.unwrap_or(default);
+        if b != Backend::Gpu {
+            if let Some(p) = self.precision {
+                return Err(usage(format!(
+                    "--precision {} applies to --backend gpu; the CPU backends name their precision \
+                     (simd or scalar for f64, simd-f32 or scalar-f32 for f32)",
+                    p.name()
+                )));
+            }
+            if let Some(a) = &self.adapter {
+                return Err(usage(format!("--adapter {a} applies to --backend gpu (backend here: {})", b.name())));
+            }
+        }
+        Ok(b)
+    }
+
+    /// The GPU adapter and precision given (defaults: the preferred adapter, f32).
+    pub fn gpu(&self) -> GpuOptions {
+        GpuOptions { adapter: self.adapter.clone(), precision: self.precision.unwrap_or_default() }
     }
 
     /// The command's one evaluator.
     pub fn evaluator(&self, default: Backend) -> anyhow::Result<Evaluator> {
-        Ok(Evaluator::new(self.backend(default)?, self.threads)?)
+        Ok(Evaluator::with_gpu(self.backend(default)?, self.threads, self.gpu())?)
     }
 }
 

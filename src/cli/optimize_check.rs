@@ -3,13 +3,15 @@
 //! every size bounded, before the output folder is touched.
 
 use super::usage;
-use crate::design::procedure::{OptimizeSettings, SpeedMode};
+use crate::design::procedure::{OptimizeSettings, SpeedMode, ROUTE_ENTRY};
 use crate::optim::speed_search::MAX_STEP_TRIALS;
 use crate::params::limits::{self, fmt};
 use crate::params::Params;
 
 /// Largest population: one generation is one batch of this many runs.
 pub const MAX_POPULATION: usize = 10_000;
+/// Most realisations per design of `--robust` (each costs one run per design).
+pub const MAX_ROBUST: usize = 1000;
 /// Most generations per optimisation at one speed.
 pub const MAX_GENERATIONS: usize = 100_000;
 /// Most worker threads.
@@ -45,10 +47,33 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
     if s.scenarios.is_empty() {
         return bad("--scenario", "scenarios", "[]".into(), "at least one scenario".into());
     }
-    for (k, name) in s.scenarios.iter().enumerate() {
+    if let Some(legs) = &s.route {
+        if legs.len() < 2 || legs.iter().any(|l| !(l.weight > 0.0 && l.weight.is_finite())) {
+            return bad(
+                "--route",
+                "route",
+                format!("{legs:?}"),
+                "two or more scenarios with finite weights > 0".into(),
+            );
+        }
+        for l in legs {
+            p.scenario(&l.scenario).map_err(|e| usage(format!("{}: {e}", n("--route", "route"))))?;
+        }
+        let names: Vec<&str> = legs.iter().map(|l| l.scenario.as_str()).chain([ROUTE_ENTRY]).collect();
+        if s.scenarios.iter().map(String::as_str).ne(names.iter().copied()) {
+            return bad("--route", "scenarios", format!("{:?}", s.scenarios), format!("{names:?} for this route"));
+        }
+    }
+    if let Some(r) = &s.robust {
+        if !(2..=MAX_ROBUST).contains(&r.realisations) {
+            return bad("--robust", "robust.realisations", r.realisations.to_string(), format!("2..={MAX_ROBUST}"));
+        }
+    }
+    for (k, entry) in s.scenarios.iter().enumerate() {
+        let name = s.scenario_of(entry);
         p.scenario(name).map_err(|e| usage(format!("{}: {e}", n("--scenario", "scenarios"))))?;
-        if s.scenarios[..k].iter().any(|o| o.eq_ignore_ascii_case(name)) {
-            return bad("--scenario", "scenarios", name.clone(), "each scenario once".into());
+        if s.scenarios[..k].iter().any(|o| o.eq_ignore_ascii_case(entry)) {
+            return bad("--scenario", "scenarios", entry.clone(), "each scenario once".into());
         }
     }
     if !(4..=MAX_POPULATION).contains(&s.population) {
@@ -105,8 +130,8 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
         }
     }
     // Every speed the search can try: from v_start down to v_min, each run bounded.
-    for name in &s.scenarios {
-        let sc = p.scenario(name)?;
+    for entry in &s.scenarios {
+        let sc = p.scenario(s.scenario_of(entry))?;
         let v_start = s.vmax.unwrap_or(sc.speed);
         let v_min = s.v_min.min(v_start);
         if s.speed_search == SpeedMode::Step && !((v_start - v_min) / s.dv < MAX_STEP_TRIALS as f64) {

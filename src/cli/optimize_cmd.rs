@@ -7,9 +7,10 @@ use super::output::write_atomic;
 use super::simulate_cmd::RunOptions;
 use super::usage;
 use crate::batch::{Backend, Evaluator};
+use crate::design::ensemble::{compare_route, parse_route, Robust, RobustStat, RouteComparison};
 use crate::design::problem::ObjectiveSet;
 use crate::design::procedure::{
-    self, Algorithm, Checkpoint, OptimizeSettings, ScenarioResult, SpeedMode, PAPER_TABLE_4,
+    self, Algorithm, Checkpoint, OptimizeSettings, ScenarioResult, SpeedMode, PAPER_TABLE_4, ROUTE_ENTRY,
 };
 use clap::Args;
 use serde_json::json;
@@ -62,6 +63,20 @@ pub struct OptimizeArgs {
     /// Seed of the track irregularities (one realisation shared by all candidates).
     #[arg(long, value_name = "N", value_parser = super::args::parse_seed, allow_hyphen_values = true)]
     pub track_seed: Option<u64>,
+    /// Robust objectives: Γw, Γc, Γs of each design over K track realisations
+    /// (realisations 0..K of --track-seed) instead of one. Costs K runs per design.
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    pub robust: Option<usize>,
+    /// Statistic of --robust over the K realisations: mean, or p95 (95th percentile).
+    #[arg(long, value_enum, default_value = "mean", value_name = "mean|p95")]
+    pub robust_stat: RobustStat,
+    /// Route-wide optimisation: one passive design minimising the weighted wear
+    /// Σ w_i Γw_i / Σ w_i over these scenarios (e.g. P1:3,P5:1; weights are shares of the
+    /// route), comfort and safety within limits on every one. Runs each scenario's own
+    /// optimisation beside it and writes route.md / route.json comparing the passive
+    /// design with switching to each scenario's optimum (a semi-active damper).
+    #[arg(long, value_name = "P1:W1,P2:W2,...")]
+    pub route: Option<String>,
     /// Output folder (front.csv, summary.json, table4.md, figure3.png, checkpoint.json).
     #[arg(long, default_value = "results/optimize", value_name = "DIR")]
     pub out: PathBuf,
@@ -79,7 +94,8 @@ pub struct OptimizeArgs {
 
 const CHECKPOINT: &str = "checkpoint.json";
 /// Every file `optimize` writes into its folder.
-const OUTPUTS: [&str; 6] = [CHECKPOINT, "front.csv", "summary.json", "timings.json", "table4.md", "figure3.png"];
+const OUTPUTS: [&str; 8] =
+    [CHECKPOINT, "front.csv", "summary.json", "timings.json", "table4.md", "figure3.png", "route.md", "route.json"];
 /// Flags that may accompany `--resume`: they change how, not what, is computed (results
 /// are identical on any thread count).
 const RESUME_SAFE: [&str; 1] = ["threads"];
@@ -162,7 +178,7 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
             (e.name.clone(), b)
         })
         .collect();
-    let mut evaluator = Evaluator::new(ck.settings.backend, ck.settings.threads)?;
+    let mut evaluator = Evaluator::with_gpu(ck.settings.backend, ck.settings.threads, ck.settings.gpu.clone())?;
     let start = std::time::Instant::now();
     procedure::run_with(
         &mut ck,
@@ -186,7 +202,13 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
     for b in bars.values() {
         b.finish_and_clear();
     }
-    let written = write_outputs(&dir, &ck, start.elapsed().as_secs_f64())?;
+    let mut written = write_outputs(&dir, &ck, start.elapsed().as_secs_f64())?;
+    if let Some(cmp) = route_comparison(&ck, &mut evaluator)? {
+        write_atomic(&dir.join("route.md"), cmp.markdown().as_bytes())?;
+        write_atomic(&dir.join("route.json"), serde_json::to_string_pretty(&cmp)?.as_bytes())?;
+        written.extend(["route.md", "route.json"]);
+        eprint!("{}", cmp.markdown());
+    }
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
     super::output::print_stdout(&table4_markdown(&results))?;
     eprintln!("wrote {}/{{{}}}", dir.display(), written.join(", "));
@@ -194,7 +216,16 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
 }
 
 fn settings(a: &OptimizeArgs) -> anyhow::Result<OptimizeSettings> {
-    let scenarios: Vec<String> = if a.scenario.eq_ignore_ascii_case("all") {
+    let route = match &a.route {
+        Some(r) => Some(parse_route(r).map_err(|e| usage(format!("--route: {e}")))?),
+        None => None,
+    };
+    let scenarios: Vec<String> = if let Some(legs) = &route {
+        if a.explicit.iter().any(|f| f == "scenario") {
+            return Err(usage("--route names its scenarios itself: leave out --scenario"));
+        }
+        legs.iter().map(|l| l.scenario.clone()).chain([ROUTE_ENTRY.to_string()]).collect()
+    } else if a.scenario.eq_ignore_ascii_case("all") {
         ["P1", "P2", "P3", "P4", "P5"].iter().map(|s| s.to_string()).collect()
     } else {
         vec![a.scenario.to_uppercase()]
@@ -227,6 +258,9 @@ fn settings(a: &OptimizeArgs) -> anyhow::Result<OptimizeSettings> {
         bisect_tolerance: 0.5,
         backend: a.exec.backend(Backend::Simd)?,
         threads: a.exec.threads,
+        gpu: a.exec.gpu(),
+        robust: a.robust.map(|k| Robust { realisations: k, stat: a.robust_stat }),
+        route,
     })
 }
 
@@ -271,6 +305,31 @@ pub fn table4_markdown(results: &[&ScenarioResult]) -> String {
 /// Writes front, summary, timings, table and figure; returns the names written. The
 /// results files hold no timings, so two identical runs (or a resumed one) write them byte
 /// for byte the same; the times go to `timings.json`.
+/// For a route run: the route's d*, d0 and every leg's own d* on every leg at the route's
+/// speeds (None without a route, or when the route has no feasible design).
+fn route_comparison(ck: &Checkpoint, eval: &mut Evaluator) -> anyhow::Result<Option<RouteComparison>> {
+    let Some(legs) = &ck.settings.route else { return Ok(None) };
+    let result = |name: &str| ck.scenarios.iter().find(|e| e.name == name).and_then(|e| e.result.as_ref());
+    let Some(route) = result(ROUTE_ENTRY) else { return Ok(None) };
+    let (Some(v), Some(d)) = (route.v_max, route.d_star) else { return Ok(None) };
+    let p = &ck.params;
+    let mut choices = vec![("route d*".to_string(), d), ("d0".to_string(), [p.dampers.cx, p.dampers.cy, p.dampers.cz])];
+    let mut optima = Vec::new();
+    for l in legs {
+        match result(&l.scenario).and_then(|r| r.d_star) {
+            Some(ds) => {
+                optima.push(Some(choices.len()));
+                choices.push((format!("d* of {}", l.scenario), ds));
+            }
+            None => optima.push(None),
+        }
+    }
+    let th = procedure::thresholds(&ck.settings, p);
+    let params = std::sync::Arc::new(p.clone());
+    let s = &ck.settings;
+    Ok(Some(compare_route(eval, params, legs, s.robust, s.track_seed, v, &choices, &optima, &th)?))
+}
+
 fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&'static str>> {
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
     // front.csv: every final-front member of the run at each scenario's V*.

@@ -211,3 +211,28 @@ pub fn print_stdout(text: &str) -> anyhow::Result<()> {
         _ => Ok(()),
     }
 }
+
+#[cfg(all(test, unix))]
+mod tests {
+    use super::*;
+
+    /// Issue 11.4: the old temporary name `.NAME.PID.tmp` was predictable and opened through
+    /// symlinks, so a link planted there made the tool overwrite the link's target. Links
+    /// planted at that name, and at the new prefix with this process's id, must leave their
+    /// target untouched, while the output itself is written.
+    #[test]
+    fn a_planted_link_at_a_predictable_temporary_name_is_not_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim.txt");
+        std::fs::write(&victim, "precious").unwrap();
+        let out = dir.path().join("results.csv");
+        let pid = std::process::id();
+        for planted in [format!(".results.csv.{pid}.tmp"), format!("{TEMP_PREFIX}results.csv.{pid}{TEMP_SUFFIX}")] {
+            std::os::unix::fs::symlink(&victim, dir.path().join(planted)).unwrap();
+        }
+        write_atomic(&out, b"scenario,cx\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "scenario,cx\n");
+        assert!(!std::fs::symlink_metadata(&out).unwrap().file_type().is_symlink());
+    }
+}

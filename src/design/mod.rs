@@ -2,6 +2,7 @@
 //! paper's optimisation-and-speed-search procedure with checkpoints ([`procedure`]).
 
 pub mod checkpoint;
+pub mod ensemble;
 pub mod lockstep;
 pub mod problem;
 pub mod procedure;

@@ -4,9 +4,10 @@
 //! generation ends with an atomic checkpoint, so an interrupted run resumes to the same
 //! result as an uninterrupted one.
 
+use super::ensemble::{Ensemble, Robust, RouteLeg};
 use super::lockstep::Gate;
 use super::problem::{DamperProblem, ObjectiveSet, Thresholds};
-use crate::batch::{Backend, EvaluateCandidates, Evaluator};
+use crate::batch::{Backend, EvaluateCandidates, Evaluator, GpuOptions};
 use crate::optim::exact;
 use crate::optim::{
     hypervolume, search_max_speed, Gamultiobj, GamultiobjSettings, GamultiobjState, MutationScale, Nsga2,
@@ -60,6 +61,30 @@ pub struct OptimizeSettings {
     pub bisect_tolerance: f64,
     pub backend: Backend,
     pub threads: Option<usize>,
+    /// Adapter and precision of the `gpu` backend (absent in checkpoints from before it).
+    #[serde(default)]
+    pub gpu: GpuOptions,
+    /// Robust objectives over K realisations (`--robust K --robust-stat`); None: one.
+    #[serde(default)]
+    pub robust: Option<Robust>,
+    /// Route-wide optimisation (`--route P1:w1,P2:w2`): the entry [`ROUTE_ENTRY`] of
+    /// `scenarios` optimises one design for the weighted wear over these legs.
+    #[serde(default)]
+    pub route: Option<Vec<RouteLeg>>,
+}
+
+/// Name of the route-wide entry among `OptimizeSettings::scenarios`.
+pub const ROUTE_ENTRY: &str = "route";
+
+impl OptimizeSettings {
+    /// The scenario whose parameters and speed an entry uses: its own, or for the route
+    /// entry its first leg's (the route's speed is read as the first leg's speed).
+    pub fn scenario_of<'a>(&'a self, entry: &'a str) -> &'a str {
+        match &self.route {
+            Some(legs) if entry == ROUTE_ENTRY => &legs[0].scenario,
+            _ => entry,
+        }
+    }
 }
 
 /// One evaluated design.
@@ -334,7 +359,7 @@ pub fn run(
     save: impl FnMut(&Checkpoint) -> anyhow::Result<()> + Send,
     report: impl FnMut(&GenerationReport) + Send,
 ) -> anyhow::Result<()> {
-    let mut evaluator = Evaluator::new(ck.settings.backend, ck.settings.threads)?;
+    let mut evaluator = Evaluator::with_gpu(ck.settings.backend, ck.settings.threads, ck.settings.gpu.clone())?;
     run_with(ck, &mut evaluator, save, report)
 }
 
@@ -367,7 +392,15 @@ pub fn run_with(
             .map(|(id, (&si, mut entry))| {
                 let (gate, shared, params, s, th) = (&gate, &shared, &params, &s, &th);
                 sc.spawn(move || -> anyhow::Result<()> {
-                    let mut eval = gate.participant(id);
+                    let mut participant = gate.participant(id);
+                    let route = s.route.as_deref().filter(|_| entry.name == ROUTE_ENTRY);
+                    let mut ensemble;
+                    let eval: &mut dyn EvaluateCandidates = if s.robust.is_some() || route.is_some() {
+                        ensemble = Ensemble::new(&mut participant, s.robust, route, params.clone())?;
+                        &mut ensemble
+                    } else {
+                        &mut participant
+                    };
                     let mut save_entry = |e: &ScenarioProgress| -> anyhow::Result<()> {
                         let mut g = shared.lock().map_err(|_| anyhow::anyhow!("checkpoint lock poisoned"))?;
                         let (ck, save, _) = &mut *g;
@@ -379,7 +412,7 @@ pub fn run_with(
                             (g.2)(r);
                         }
                     };
-                    run_scenario(&mut entry, params, s, th, &mut eval, &mut save_entry, &mut report)
+                    run_scenario(&mut entry, params, s, th, eval, &mut save_entry, &mut report)
                 })
             })
             .collect();
@@ -403,7 +436,7 @@ fn run_scenario(
     report: &mut dyn FnMut(&GenerationReport),
 ) -> anyhow::Result<()> {
     {
-        let name = entry.name.clone();
+        let name = s.scenario_of(&entry.name).to_string();
         let sc = params.scenario(&name)?.clone();
         let v_start = s.vmax.unwrap_or(sc.speed);
         let search = SpeedSearch {
@@ -475,7 +508,7 @@ fn run_scenario(
         let trials = &entry.trials;
         let gens: usize = trials.iter().map(|t| t.generations.max(1)).sum();
         entry.result = Some(ScenarioResult {
-            scenario: name.clone(),
+            scenario: entry.name.clone(),
             v_max: result.max_admissible_speed,
             d_star,
             initial,
@@ -505,7 +538,7 @@ fn run_speed(
 ) -> anyhow::Result<TrialRecord> {
     let name = entry.name.clone();
     let mut problem = DamperProblem {
-        base: base_candidate(params, s, &name, v)?,
+        base: base_candidate(params, s, s.scenario_of(&name), v)?,
         objectives: s.objectives,
         thresholds: *th,
         eval,

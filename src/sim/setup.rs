@@ -22,6 +22,10 @@ pub enum SimError {
     Mismatch { field: &'static str, a: String, b: String },
     #[error("backend: {0}")]
     Backend(String),
+    /// The GPU backend cannot start here (no adapter, unknown `--adapter`, no f64): a user
+    /// error, reported before any work.
+    #[error("{0}")]
+    GpuSetup(String),
 }
 
 /// One run to evaluate: its own parameters, scenario, dampers, speed and track realisation.
@@ -83,10 +87,8 @@ impl Candidate {
     /// `LaneSetup` formula).
     pub fn steps(&self) -> u64 {
         let p = &self.params;
-        let dt = p.integration.dt;
-        let n0 = (p.track.run_in / self.speed / dt).round() as u64;
-        let n1 = (((p.track.run_in + p.track.length) / self.speed / dt).round() as u64).max(n0 + 1);
-        n1 + (crate::sim::tail_time(p) / dt).ceil() as u64
+        let t = &p.track;
+        crate::layout::window_steps(self.speed, t.run_in, t.length, p.integration.dt, crate::sim::tail_time(p)).2
     }
 
     /// Track length the run needs: run-in + evaluated length + the filter tail

@@ -89,33 +89,7 @@ pub fn select(spec: Option<&str>) -> Result<wgpu::Adapter, GpuError> {
     }
 }
 
-/// Shader precision on the device.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Precision {
-    F32,
-    F64,
-}
-
-impl Precision {
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
-}
-
-impl std::str::FromStr for Precision {
-    type Err = String;
-    /// `--precision f32|f64`.
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "f32" => Ok(Precision::F32),
-            "f64" => Ok(Precision::F64),
-            _ => Err(format!("unknown precision `{s}` (allowed: f32, f64)")),
-        }
-    }
-}
+pub use crate::batch::Precision;
 
 /// How candidates map onto GPU invocations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -140,7 +140,11 @@ impl GpuRunner {
         };
         let rb = real_bytes(p);
         let read = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
-        let params = empty("params", std::mem::size_of::<StepParams>(), wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
+        let params = empty(
+            "params",
+            std::mem::size_of::<StepParams>(),
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
         let model = init("model", &reals(&hb.model, p));
         let consts = init("consts", &reals(&hb.consts, p));
         let nodes = init("nodes", &reals(&hb.nodes, p));
@@ -152,11 +156,12 @@ impl GpuRunner {
         let record_read = empty("record read", rb * depth * hb.padded, read);
         let result_read = empty("result read", rb * layout::RESULT_ROWS.len() * hb.padded, read);
         let status_read = empty("status read", 4 * layout::STATUS_ROWS * hb.padded, read);
-        let entries: Vec<wgpu::BindGroupEntry> = [&params, &model, &consts, &nodes, &lanes, &tables, &state, &status, &record]
-            .iter()
-            .enumerate()
-            .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
-            .collect();
+        let entries: Vec<wgpu::BindGroupEntry> =
+            [&params, &model, &consts, &nodes, &lanes, &tables, &state, &status, &record]
+                .iter()
+                .enumerate()
+                .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
+                .collect();
         let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("bogieopt step"),
             layout: &pipe.get_bind_group_layout(0),
@@ -173,9 +178,7 @@ impl GpuRunner {
             let _ = tx.send(r);
         });
         self.ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
         let out = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
         buf.unmap();
         Ok(out)
@@ -229,7 +232,8 @@ impl GpuRunner {
             self.ctx.queue.write_buffer(&bufs.params, 0, bytemuck::bytes_of(&sp));
             let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
+                let mut pass =
+                    enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
                 pass.set_pipeline(&pipe);
                 pass.set_bind_group(0, &bufs.bind, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
