@@ -9,30 +9,16 @@
 use bogieopt::batch::build::{build_batch, DEFAULT_TRACK_CACHE_BYTES};
 use bogieopt::batch::gpu::{GpuContext, GpuRunner, Mapping, Precision};
 use bogieopt::batch::{Backend, Evaluator, TrackCache};
-use bogieopt::params::Params;
-use bogieopt::sim::Candidate;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::sync::Arc;
 use std::time::Duration;
 
+#[path = "common/mod.rs"]
+mod common;
+use common::candidates;
+
 fn quick() -> bool {
     std::env::var("BOGIEOPT_BENCH_QUICK").is_ok()
-}
-
-/// The candidates of benches/kernels.rs: P1..P5, varied dampers, 5 m of track plus the
-/// filter tail (≈ 770–1000 steps each).
-fn candidates(n: usize) -> Vec<Candidate> {
-    let mut p = Params::defaults();
-    p.track.run_in = 0.0;
-    p.track.length = 5.0;
-    let p = Arc::new(p);
-    (0..n)
-        .map(|k| {
-            let mut c = Candidate::new(p.clone(), ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
-            c.dampers = [1e5 + 1e3 * (k % 97) as f64, 1e3 * (k % 13) as f64, 1e5];
-            c
-        })
-        .collect()
 }
 
 fn runner() -> Option<GpuRunner> {

@@ -16,10 +16,13 @@ use bogieopt::contact::fastsim::{Flexibility, Grid, TangentialProblem};
 use bogieopt::lane::simd::{F32x16, F64x8};
 use bogieopt::lane::Lane;
 use bogieopt::params::{Bound, Params};
-use bogieopt::sim::Candidate;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::sync::Arc;
 use std::time::Duration;
+
+#[path = "common/mod.rs"]
+mod common;
+use common::candidates;
 
 fn quick() -> bool {
     std::env::var("BOGIEOPT_BENCH_QUICK").is_ok()
@@ -75,22 +78,6 @@ fn bench_contact(c: &mut Criterion) {
         });
     }
     g.finish();
-}
-
-/// Candidates on P1..P5 with varied dampers, 5 m of track each plus the 0.3 s filter tail
-/// (≈ 770–1000 steps).
-fn candidates(n: usize) -> Vec<Candidate> {
-    let mut p = Params::defaults();
-    p.track.run_in = 0.0;
-    p.track.length = 5.0;
-    let p = Arc::new(p);
-    (0..n)
-        .map(|k| {
-            let mut c = Candidate::new(p.clone(), ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
-            c.dampers = [1e5 + 1e3 * (k % 97) as f64, 1e3 * (k % 13) as f64, 1e5];
-            c
-        })
-        .collect()
 }
 
 fn bench_step(c: &mut Criterion) {

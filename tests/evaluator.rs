@@ -6,11 +6,14 @@
 use bogieopt::batch::build::{build_batch, TrackCache};
 use bogieopt::batch::{isa, Backend, Evaluator, Isa, RunBuffers};
 use bogieopt::design::problem::ObjectiveSet;
-use bogieopt::design::procedure::{run, Algorithm, Checkpoint, OptimizeSettings, SpeedMode};
+use bogieopt::design::procedure::{run, Checkpoint, OptimizeSettings};
 use bogieopt::params::Params;
 use bogieopt::sim::run::chunk_end;
-use bogieopt::sim::{Candidate, Outcome};
+use bogieopt::sim::Candidate;
 use std::sync::Arc;
+
+mod common;
+use common::bits;
 
 fn short_params() -> Arc<Params> {
     let mut p = Params::defaults();
@@ -40,18 +43,6 @@ fn mixed() -> Vec<Candidate> {
     let bad = Candidate::new(Arc::new(q), "P5").unwrap();
     v.insert(5, bad);
     v
-}
-
-fn bits(o: &Outcome) -> Vec<u64> {
-    vec![
-        o.wear.to_bits(),
-        o.comfort.to_bits(),
-        o.safety.to_bits(),
-        o.max_lateral_displacement.to_bits(),
-        o.flange_contact_fraction.to_bits(),
-        o.peak_flange_force.to_bits(),
-        o.steps,
-    ]
 }
 
 /// Runs every chunk of `batch` in blocks of `k` steps.
@@ -152,33 +143,6 @@ fn progress_counts_every_candidate_step() {
     assert!(done <= total && done >= outs.iter().map(|o| o.steps).sum::<u64>(), "{done} of {total}");
 }
 
-fn settings(scenarios: &[&str]) -> OptimizeSettings {
-    OptimizeSettings {
-        scenarios: scenarios.iter().map(|s| s.to_string()).collect(),
-        algorithm: Algorithm::Nsga2,
-        population: 6,
-        generations: 3,
-        hv_stall_generations: None,
-        hv_stall_tolerance: 1e-4,
-        seed: 5,
-        track_seed: 2,
-        objectives: ObjectiveSet::WearComfortSafety,
-        wear_max: None,
-        comfort_max: None,
-        safety_max: None,
-        vmax: None,
-        dv: 10.0,
-        v_min: 5.0,
-        speed_search: SpeedMode::Step,
-        bisect_tolerance: 0.5,
-        backend: Backend::Simd,
-        threads: Some(2),
-        gpu: Default::default(),
-        robust: None,
-        route: None,
-    }
-}
-
 #[test]
 fn scenarios_in_lockstep_give_each_scenario_its_result_alone() {
     let mut p = Params::defaults();
@@ -237,5 +201,15 @@ fn track_cache_stays_bounded_and_streams_many_seeds() {
     assert!(tight.track_cache().len() <= 3);
     for i in 0..cands.len() {
         assert_eq!(bits(&want[i]), bits(&got[i]), "candidate {i}");
+    }
+}
+
+fn settings(scenarios: &[&str]) -> OptimizeSettings {
+    OptimizeSettings {
+        seed: 5,
+        track_seed: 2,
+        objectives: ObjectiveSet::WearComfortSafety,
+        dv: 10.0,
+        ..common::settings(scenarios)
     }
 }

@@ -9,6 +9,9 @@ use bogieopt::params::{Geometry, Params};
 use bogieopt::sim::{Candidate, Outcome};
 use std::sync::Arc;
 
+mod common;
+use common::bits;
+
 /// The evaluator every command builds for `--backend gpu --precision P`
 /// (`BOGIEOPT_ADAPTER` picks the adapter), or None (skip) where no adapter exists.
 fn gpu_evaluator(precision: Precision) -> Option<Evaluator> {
@@ -63,18 +66,6 @@ fn mixed_batch() -> Vec<Candidate> {
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(1e-300)
-}
-
-fn bits(o: &Outcome) -> [u64; 7] {
-    [
-        o.wear.to_bits(),
-        o.comfort.to_bits(),
-        o.safety.to_bits(),
-        o.max_lateral_displacement.to_bits(),
-        o.flange_contact_fraction.to_bits(),
-        o.peak_flange_force.to_bits(),
-        o.steps,
-    ]
 }
 
 /// Γw, Γc, Γs within `tol` relative (Γs also passes within `abs_safety` N: a tangent lane's

@@ -2,10 +2,11 @@
 //! the initial guess, the speed search lowers V when nothing is feasible, and an
 //! interrupted run resumes to exactly the result of an uninterrupted one.
 
-use bogieopt::batch::Backend;
-use bogieopt::design::problem::ObjectiveSet;
-use bogieopt::design::procedure::{run, Algorithm, Checkpoint, OptimizeSettings, SpeedMode};
+use bogieopt::design::procedure::{run, Checkpoint};
 use bogieopt::params::Params;
+
+mod common;
+use common::settings;
 
 fn params() -> Params {
     let mut p = Params::defaults();
@@ -14,36 +15,9 @@ fn params() -> Params {
     p
 }
 
-fn settings() -> OptimizeSettings {
-    OptimizeSettings {
-        scenarios: vec!["P5".into()],
-        algorithm: Algorithm::Nsga2,
-        population: 6,
-        generations: 3,
-        hv_stall_generations: None,
-        hv_stall_tolerance: 1e-4,
-        seed: 3,
-        track_seed: 1,
-        objectives: ObjectiveSet::Wear,
-        wear_max: None,
-        comfort_max: None,
-        safety_max: None,
-        vmax: None,
-        dv: 5.0,
-        v_min: 5.0,
-        speed_search: SpeedMode::Step,
-        bisect_tolerance: 0.5,
-        backend: Backend::Simd,
-        threads: Some(2),
-        gpu: Default::default(),
-        robust: None,
-        route: None,
-    }
-}
-
 #[test]
 fn optimum_is_feasible_and_no_worse_than_the_initial_guess() {
-    let mut ck = Checkpoint::new(settings(), params());
+    let mut ck = Checkpoint::new(settings(&["P5"]), params());
     run(&mut ck, |_| Ok(()), |_| {}).unwrap();
     let r = ck.scenarios[0].result.clone().unwrap();
     assert_eq!(r.v_max, Some(25.0), "the Table 3 speed is admissible (Γs far below Prud'homme)");
@@ -60,7 +34,7 @@ fn optimum_is_feasible_and_no_worse_than_the_initial_guess() {
 fn speed_search_lowers_the_speed_until_feasible() {
     // On tangent track Γc grows with speed (0.87 m/s² at 40 m/s, 0.35 at 25 with d0): a
     // 0.3 m/s² limit forces the search down from 40 m/s in steps of 5.
-    let mut s = settings();
+    let mut s = settings(&["P5"]);
     s.scenarios = vec!["P1".into()];
     s.vmax = Some(40.0);
     s.comfort_max = Some(0.3);
@@ -81,12 +55,12 @@ fn speed_search_lowers_the_speed_until_feasible() {
 
 #[test]
 fn resume_gives_the_uninterrupted_result() {
-    let mut straight = Checkpoint::new(settings(), params());
+    let mut straight = Checkpoint::new(settings(&["P5"]), params());
     run(&mut straight, |_| Ok(()), |_| {}).unwrap();
     // Interrupt after the third checkpoint (mid-run), as a killed process would leave it.
     let mut saved: Option<String> = None;
     let mut count = 0;
-    let mut ck = Checkpoint::new(settings(), params());
+    let mut ck = Checkpoint::new(settings(&["P5"]), params());
     let r = run(
         &mut ck,
         |c| {

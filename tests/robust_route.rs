@@ -4,11 +4,16 @@
 
 use bogieopt::batch::{Backend, EvaluateCandidates, Evaluator};
 use bogieopt::design::ensemble::{Ensemble, Robust, RobustStat, RouteLeg};
-use bogieopt::design::problem::ObjectiveSet;
-use bogieopt::design::procedure::{run, Algorithm, Checkpoint, OptimizeSettings, SpeedMode, ROUTE_ENTRY};
+use bogieopt::design::procedure::{run, Checkpoint, OptimizeSettings, ROUTE_ENTRY};
 use bogieopt::params::Params;
 use bogieopt::sim::Candidate;
 use std::sync::Arc;
+
+mod common;
+
+fn settings(scenarios: &[&str]) -> OptimizeSettings {
+    OptimizeSettings { generations: 2, ..common::settings(scenarios) }
+}
 
 fn params() -> Params {
     let mut p = Params::defaults();
@@ -70,37 +75,10 @@ fn route_wear_is_the_weighted_wear_of_its_legs_at_their_speed_ratio() {
     assert_eq!(got[0].steps, alone[0].steps + alone[1].steps);
 }
 
-fn settings() -> OptimizeSettings {
-    OptimizeSettings {
-        scenarios: vec!["P5".into()],
-        algorithm: Algorithm::Nsga2,
-        population: 6,
-        generations: 2,
-        hv_stall_generations: None,
-        hv_stall_tolerance: 1e-4,
-        seed: 3,
-        track_seed: 1,
-        objectives: ObjectiveSet::Wear,
-        wear_max: None,
-        comfort_max: None,
-        safety_max: None,
-        vmax: None,
-        dv: 5.0,
-        v_min: 5.0,
-        speed_search: SpeedMode::Step,
-        bisect_tolerance: 0.5,
-        backend: Backend::Simd,
-        threads: Some(2),
-        gpu: Default::default(),
-        robust: None,
-        route: None,
-    }
-}
-
 #[test]
 fn a_robust_optimum_reports_the_mean_over_its_realisations() {
     let robust = Robust { realisations: 3, stat: RobustStat::Mean };
-    let mut ck = Checkpoint::new(OptimizeSettings { robust: Some(robust), ..settings() }, params());
+    let mut ck = Checkpoint::new(OptimizeSettings { robust: Some(robust), ..settings(&["P5"]) }, params());
     run(&mut ck, |_| Ok(()), |_| {}).unwrap();
     let r = ck.scenarios[0].result.clone().unwrap();
     let (v, d) = (r.v_max.unwrap(), r.d_star.unwrap());
@@ -122,7 +100,7 @@ fn a_route_run_optimises_every_leg_and_the_route_side_by_side() {
     let s = OptimizeSettings {
         scenarios: vec!["P4".into(), "P5".into(), ROUTE_ENTRY.into()],
         route: Some(legs.clone()),
-        ..settings()
+        ..settings(&["P5"])
     };
     let mut ck = Checkpoint::new(s, params());
     run(&mut ck, |_| Ok(()), |_| {}).unwrap();

@@ -145,48 +145,45 @@ impl<'a> Ensemble<'a> {
         Ok(())
     }
 
-    /// One outcome from the runs of one leg.
+    /// One outcome from the runs of one leg: the statistic over its realisations.
     fn over_realisations(&self, runs: &[Outcome]) -> Outcome {
-        if let Some(bad) = runs.iter().find(|o| !o.status.is_ok()) {
-            return bad.clone();
-        }
         let stat = self.robust.map_or(RobustStat::Mean, |r| r.stat);
         let of = |f: fn(&Outcome) -> f64| stat.of(&runs.iter().map(f).collect::<Vec<_>>());
-        let max = |f: fn(&Outcome) -> f64| runs.iter().map(f).fold(f64::MIN, f64::max);
-        Outcome {
-            wear: of(|o| o.wear),
-            comfort: of(|o| o.comfort),
-            safety: of(|o| o.safety),
-            safety_limit: runs[0].safety_limit,
-            status: Status::Ok,
-            max_lateral_displacement: max(|o| o.max_lateral_displacement),
-            flange_contact_fraction: max(|o| o.flange_contact_fraction),
-            peak_flange_force: max(|o| o.peak_flange_force),
-            steps: runs.iter().map(|o| o.steps).sum(),
-        }
+        aggregate(runs, of(|o| o.wear), of(|o| o.comfort), of(|o| o.safety))
     }
 
-    /// One outcome from the leg outcomes of one design.
+    /// One outcome from the leg outcomes of one design: weighted wear, worst comfort and
+    /// safety.
     fn over_legs(&self, legs: &[Outcome]) -> Outcome {
         if legs.len() == 1 {
             return legs[0].clone();
         }
-        if let Some(bad) = legs.iter().find(|o| !o.status.is_ok()) {
-            return bad.clone();
-        }
         let wsum: f64 = self.legs.iter().map(|(l, _)| l.weight).sum();
-        let max = |f: fn(&Outcome) -> f64| legs.iter().map(f).fold(f64::MIN, f64::max);
-        Outcome {
-            wear: legs.iter().zip(&self.legs).map(|(o, (l, _))| l.weight * o.wear).sum::<f64>() / wsum,
-            comfort: max(|o| o.comfort),
-            safety: max(|o| o.safety),
-            safety_limit: legs[0].safety_limit,
-            status: Status::Ok,
-            max_lateral_displacement: max(|o| o.max_lateral_displacement),
-            flange_contact_fraction: max(|o| o.flange_contact_fraction),
-            peak_flange_force: max(|o| o.peak_flange_force),
-            steps: legs.iter().map(|o| o.steps).sum(),
-        }
+        let wear = legs.iter().zip(&self.legs).map(|(o, (l, _))| l.weight * o.wear).sum::<f64>() / wsum;
+        aggregate(legs, wear, max_of(legs, |o| o.comfort), max_of(legs, |o| o.safety))
+    }
+}
+
+fn max_of(parts: &[Outcome], f: fn(&Outcome) -> f64) -> f64 {
+    parts.iter().map(f).fold(f64::MIN, f64::max)
+}
+
+/// The outcome of a group of runs with the given objectives: the first failed run if any
+/// failed, else the objectives with the worst diagnostics of the group and its total steps.
+fn aggregate(parts: &[Outcome], wear: f64, comfort: f64, safety: f64) -> Outcome {
+    if let Some(bad) = parts.iter().find(|o| !o.status.is_ok()) {
+        return bad.clone();
+    }
+    Outcome {
+        wear,
+        comfort,
+        safety,
+        safety_limit: parts[0].safety_limit,
+        status: Status::Ok,
+        max_lateral_displacement: max_of(parts, |o| o.max_lateral_displacement),
+        flange_contact_fraction: max_of(parts, |o| o.flange_contact_fraction),
+        peak_flange_force: max_of(parts, |o| o.peak_flange_force),
+        steps: parts.iter().map(|o| o.steps).sum(),
     }
 }
 
