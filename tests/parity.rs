@@ -4,8 +4,11 @@
 
 use bogieopt::batch::{evaluate, Backend};
 use bogieopt::params::Params;
-use bogieopt::sim::{Candidate, Outcome};
+use bogieopt::sim::Candidate;
 use std::sync::Arc;
+
+mod common;
+use common::bits;
 
 /// 11 candidates (so both the 8- and 16-lane layouts have padding lanes) mixing the five
 /// scenarios, speeds, dampers and seeds, and one lane without flange contact that leaves
@@ -37,17 +40,6 @@ fn mixed_batch() -> Vec<Candidate> {
     });
     v.insert(4, bad);
     v
-}
-
-fn bits(o: &Outcome) -> [u64; 6] {
-    [
-        o.wear.to_bits(),
-        o.comfort.to_bits(),
-        o.safety.to_bits(),
-        o.max_lateral_displacement.to_bits(),
-        o.flange_contact_fraction.to_bits(),
-        o.peak_flange_force.to_bits(),
-    ]
 }
 
 #[test]
