@@ -136,98 +136,112 @@ pub fn cbrt_portable(x: f64) -> f64 {
     t + t * r
 }
 
-impl Lane for f64 {
-    type Mask = bool;
-    const WIDTH: usize = 1;
-    const PRECISION: &'static str = "f64";
-    const MAX: f64 = f64::MAX;
+/// `impl Lane` for a plain float of width 1 (`f64`, the reference, and `f32`, the shader's
+/// CPU twin): every operation the IEEE operation of that type, masks plain `bool`s, `max`
+/// and `min` written as selects (not `f64::max`) so that NaN handling matches the SIMD
+/// lanes and WGSL's `select`; `rsqrt` and `cbrt` are the type's own portable functions.
+macro_rules! scalar_lane {
+    ($t:ty, $prec:expr, $rsqrt:path, $cbrt:path) => {
+        impl Lane for $t {
+            type Mask = bool;
+            const WIDTH: usize = 1;
+            const PRECISION: &'static str = $prec;
+            const MAX: f64 = <$t>::MAX as f64;
 
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        v
-    }
-    #[inline(always)]
-    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
-        f(0)
-    }
-    #[inline(always)]
-    fn extract(self, _i: usize) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        // Written as a select (not f64::max) so NaN handling matches the SIMD lanes.
-        if self > o {
-            self
-        } else {
-            o
+            #[inline(always)]
+            fn splat(v: f64) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+                f(0) as $t
+            }
+            #[inline(always)]
+            fn extract(self, _i: usize) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
+            }
+            #[inline(always)]
+            fn max(self, o: Self) -> Self {
+                if self > o {
+                    self
+                } else {
+                    o
+                }
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                if self < o {
+                    self
+                } else {
+                    o
+                }
+            }
+            #[inline(always)]
+            fn gt(self, o: Self) -> bool {
+                self > o
+            }
+            #[inline(always)]
+            fn ge(self, o: Self) -> bool {
+                self >= o
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> bool {
+                self < o
+            }
+            #[inline(always)]
+            fn select(m: bool, a: Self, b: Self) -> Self {
+                if m {
+                    a
+                } else {
+                    b
+                }
+            }
+            #[inline(always)]
+            fn and(a: bool, b: bool) -> bool {
+                a & b
+            }
+            #[inline(always)]
+            fn or(a: bool, b: bool) -> bool {
+                a | b
+            }
+            #[inline(always)]
+            fn not(a: bool) -> bool {
+                !a
+            }
+            #[inline(always)]
+            fn mask_splat(v: bool) -> bool {
+                v
+            }
+            #[inline(always)]
+            fn mask_extract(m: bool, _i: usize) -> bool {
+                m
+            }
+            #[inline(always)]
+            fn is_finite(self) -> bool {
+                <$t>::is_finite(self)
+            }
+            #[inline(always)]
+            fn cbrt(self) -> Self {
+                $cbrt(self)
+            }
+            #[inline(always)]
+            fn rsqrt(self) -> Self {
+                $rsqrt(self)
+            }
         }
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        if self < o {
-            self
-        } else {
-            o
-        }
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self >= o
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn select(m: bool, a: Self, b: Self) -> Self {
-        if m {
-            a
-        } else {
-            b
-        }
-    }
-    #[inline(always)]
-    fn and(a: bool, b: bool) -> bool {
-        a & b
-    }
-    #[inline(always)]
-    fn or(a: bool, b: bool) -> bool {
-        a | b
-    }
-    #[inline(always)]
-    fn not(a: bool) -> bool {
-        !a
-    }
-    #[inline(always)]
-    fn mask_splat(v: bool) -> bool {
-        v
-    }
-    #[inline(always)]
-    fn mask_extract(m: bool, _i: usize) -> bool {
-        m
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f64::is_finite(self)
-    }
-    #[inline(always)]
-    fn rsqrt(self) -> Self {
-        rsqrt_f64(self)
-    }
+    };
 }
+
+scalar_lane!(f64, "f64", rsqrt_f64, cbrt_portable);
+scalar_lane!(f32, "f32", rsqrt_f32, cbrt_f32);
 
 /// `1/sqrt(x)` for positive, finite, normal x: the bit-level estimate
 /// `0x5fe6eb50c7b537a9 − bits/2` (Lomont's f64 constant, relative error below 3.5 %) and

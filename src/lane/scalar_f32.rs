@@ -11,8 +11,6 @@
 //!
 //! Inputs arrive as f64 (`splat`, `from_fn`) and are rounded to f32 once, on entry.
 
-use super::Lane;
-
 /// Cube root of a positive, finite, normal f32 (the Hertz load scaling), in f32 arithmetic
 /// and bit operations only, to mirror in WGSL:
 ///
@@ -57,106 +55,12 @@ pub fn rsqrt_f32(x: f32) -> f32 {
     y * (1.5 - hx * y * y)
 }
 
-impl Lane for f32 {
-    type Mask = bool;
-    const WIDTH: usize = 1;
-    const PRECISION: &'static str = "f32";
-    const MAX: f64 = f32::MAX as f64;
-
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        v as f32
-    }
-    #[inline(always)]
-    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
-        f(0) as f32
-    }
-    #[inline(always)]
-    fn extract(self, _i: usize) -> f64 {
-        self as f64
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f32::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f32::abs(self)
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        // A select, as in every lane type (NaN handling as the SIMD lanes and WGSL `select`).
-        if self > o {
-            self
-        } else {
-            o
-        }
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        if self < o {
-            self
-        } else {
-            o
-        }
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self >= o
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn select(m: bool, a: Self, b: Self) -> Self {
-        if m {
-            a
-        } else {
-            b
-        }
-    }
-    #[inline(always)]
-    fn and(a: bool, b: bool) -> bool {
-        a & b
-    }
-    #[inline(always)]
-    fn or(a: bool, b: bool) -> bool {
-        a | b
-    }
-    #[inline(always)]
-    fn not(a: bool) -> bool {
-        !a
-    }
-    #[inline(always)]
-    fn mask_splat(v: bool) -> bool {
-        v
-    }
-    #[inline(always)]
-    fn mask_extract(m: bool, _i: usize) -> bool {
-        m
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f32::is_finite(self)
-    }
-    #[inline(always)]
-    fn cbrt(self) -> Self {
-        cbrt_f32(self)
-    }
-    #[inline(always)]
-    fn rsqrt(self) -> Self {
-        rsqrt_f32(self)
-    }
-}
+// `impl Lane for f32`: the `scalar_lane!` macro of `super`, beside the f64 reference.
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lane::Lane;
 
     /// Distance of `c` from the exact cube root of x (computed in f64, whose own error is
     /// 2^-29 f32 ulp), in units of the f32 ulp at the exact root.
