@@ -48,14 +48,7 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
         return bad("--scenario", "scenarios", "[]".into(), "at least one scenario".into());
     }
     if let Some(legs) = &s.route {
-        if legs.len() < 2 || legs.iter().any(|l| !(l.weight > 0.0 && l.weight.is_finite())) {
-            return bad(
-                "--route",
-                "route",
-                format!("{legs:?}"),
-                "two or more scenarios with finite weights > 0".into(),
-            );
-        }
+        crate::design::ensemble::check_route(legs).map_err(|e| usage(format!("{}: {e}", n("--route", "route"))))?;
         for l in legs {
             p.scenario(&l.scenario).map_err(|e| usage(format!("{}: {e}", n("--route", "route"))))?;
         }

@@ -79,28 +79,45 @@ pub fn parse_route(s: &str) -> Result<Vec<RouteLeg>, String> {
         let (name, w) =
             part.split_once(':').ok_or_else(|| format!("`{part}` is not SCENARIO:WEIGHT (e.g. --route P1:3,P5:1)"))?;
         let weight: f64 = w.trim().parse().map_err(|_| format!("weight `{w}` of {name} is not a number"))?;
-        if !(weight > 0.0 && weight.is_finite()) {
-            return Err(format!("weight {weight} of {name} is not allowed: weights are finite and > 0"));
+        legs.push(RouteLeg { scenario: name.trim().to_string(), weight });
+    }
+    check_route(&legs)?;
+    Ok(legs)
+}
+
+/// What makes a route, from the command line or a checkpoint: at least two legs, each
+/// scenario once, weights finite and > 0 (the names are checked against the parameters
+/// by the caller).
+pub fn check_route(legs: &[RouteLeg]) -> Result<(), String> {
+    for (k, l) in legs.iter().enumerate() {
+        if !(l.weight > 0.0 && l.weight.is_finite()) {
+            return Err(format!("weight {} of {} is not allowed: weights are finite and > 0", l.weight, l.scenario));
         }
-        let name = name.trim().to_string();
-        if legs.iter().any(|l| l.scenario == name) {
-            return Err(format!("{name} appears twice"));
+        if legs[..k].iter().any(|o| o.scenario == l.scenario) {
+            return Err(format!("{} appears twice", l.scenario));
         }
-        legs.push(RouteLeg { scenario: name, weight });
     }
     if legs.len() < 2 {
-        return Err(format!("`{s}` names {} scenario(s): a route has at least two", legs.len()));
+        return Err(format!("the route names {} scenario(s): a route has at least two", legs.len()));
     }
-    Ok(legs)
+    Ok(())
+}
+
+/// One leg of a route as the ensemble runs it.
+struct Leg {
+    leg: RouteLeg,
+    /// The leg's Table 3 speed over the first leg's, V_i / V_1.
+    ratio: f64,
+    /// The leg's candidate (its scenario's parameters), built once.
+    template: Candidate,
 }
 
 /// An ensemble evaluator over `inner`; see the module documentation.
 pub struct Ensemble<'a> {
     inner: &'a mut dyn EvaluateCandidates,
     robust: Option<Robust>,
-    /// The route's legs with their scenarios' speed ratios V_i / V_1, or none.
-    legs: Vec<(RouteLeg, f64)>,
-    params: std::sync::Arc<Params>,
+    /// The route's legs, or none.
+    legs: Vec<Leg>,
 }
 
 impl<'a> Ensemble<'a> {
@@ -114,10 +131,16 @@ impl<'a> Ensemble<'a> {
         if let Some(route) = route {
             let v1 = params.scenario(&route[0].scenario)?.speed;
             for l in route {
-                legs.push((l.clone(), params.scenario(&l.scenario)?.speed / v1));
+                let template = Candidate::new(params.clone(), &l.scenario)?;
+                legs.push(Leg { leg: l.clone(), ratio: template.scenario.speed / v1, template });
             }
         }
-        Ok(Ensemble { inner, robust, legs, params })
+        Ok(Ensemble { inner, robust, legs })
+    }
+
+    /// The speed of each leg when the route runs at `v` (the first leg's speed), m/s.
+    pub fn leg_speeds(&self, v: f64) -> Vec<f64> {
+        self.legs.iter().map(|l| v * l.ratio).collect()
     }
 
     /// Runs per design.
@@ -129,20 +152,31 @@ impl<'a> Ensemble<'a> {
     }
 
     /// The candidates of design `c`: leg-major, realisation-minor.
-    fn expand(&self, c: &Candidate, out: &mut Vec<Candidate>) -> Result<(), SimError> {
+    fn expand(&self, c: &Candidate, out: &mut Vec<Candidate>) {
         let k = self.k() as u64;
         if self.legs.is_empty() {
             out.extend((0..k).map(|r| Candidate { realisation: c.realisation + r, ..c.clone() }));
-            return Ok(());
+            return;
         }
-        for (leg, ratio) in &self.legs {
-            let mut base = Candidate::new(self.params.clone(), &leg.scenario)?;
-            base.dampers = c.dampers;
-            base.speed = c.speed * ratio;
-            base.seed = c.seed;
+        for l in &self.legs {
+            let base = Candidate { dampers: c.dampers, speed: c.speed * l.ratio, seed: c.seed, ..l.template.clone() };
             out.extend((0..k).map(|r| Candidate { realisation: c.realisation + r, ..base.clone() }));
         }
-        Ok(())
+    }
+
+    /// Per design, the outcome of each leg (one leg without a route), each the statistic
+    /// over its realisations.
+    pub fn evaluate_legs(&mut self, cands: &[Candidate]) -> Result<Vec<Vec<Outcome>>, SimError> {
+        let mut all = Vec::with_capacity(cands.len() * self.runs());
+        for c in cands {
+            self.expand(c, &mut all);
+        }
+        let outs = self.inner.evaluate_candidates(&all)?;
+        let k = self.k();
+        Ok(outs
+            .chunks(self.runs())
+            .map(|design| design.chunks(k).map(|r| self.over_realisations(r)).collect())
+            .collect())
     }
 
     /// One outcome from the runs of one leg: the statistic over its realisations.
@@ -158,8 +192,8 @@ impl<'a> Ensemble<'a> {
         if legs.len() == 1 {
             return legs[0].clone();
         }
-        let wsum: f64 = self.legs.iter().map(|(l, _)| l.weight).sum();
-        let wear = legs.iter().zip(&self.legs).map(|(o, (l, _))| l.weight * o.wear).sum::<f64>() / wsum;
+        let wsum: f64 = self.legs.iter().map(|l| l.leg.weight).sum();
+        let wear = legs.iter().zip(&self.legs).map(|(o, l)| l.leg.weight * o.wear).sum::<f64>() / wsum;
         aggregate(legs, wear, max_of(legs, |o| o.comfort), max_of(legs, |o| o.safety))
     }
 }
@@ -189,19 +223,7 @@ fn aggregate(parts: &[Outcome], wear: f64, comfort: f64, safety: f64) -> Outcome
 
 impl EvaluateCandidates for Ensemble<'_> {
     fn evaluate_candidates(&mut self, cands: &[Candidate]) -> Result<Vec<Outcome>, SimError> {
-        let mut all = Vec::with_capacity(cands.len() * self.runs());
-        for c in cands {
-            self.expand(c, &mut all)?;
-        }
-        let outs = self.inner.evaluate_candidates(&all)?;
-        let k = self.k();
-        Ok(outs
-            .chunks(self.runs())
-            .map(|design| {
-                let legs: Vec<Outcome> = design.chunks(k).map(|r| self.over_realisations(r)).collect();
-                self.over_legs(&legs)
-            })
-            .collect())
+        Ok(self.evaluate_legs(cands)?.iter().map(|legs| self.over_legs(legs)).collect())
     }
 }
 
@@ -284,30 +306,21 @@ pub fn compare_route(
     leg_optima: &[Option<usize>],
     thresholds: &super::problem::Thresholds,
 ) -> Result<RouteComparison, SimError> {
-    let v1 = params.scenario(&legs[0].scenario)?.speed;
-    let mut speeds = Vec::new();
-    let mut cands = Vec::new();
-    for l in legs {
-        // The same rounding as `Ensemble::expand`: V × (V_i / V_1).
-        let speed = v_route * (params.scenario(&l.scenario)?.speed / v1);
-        speeds.push(speed);
-        for (_, d) in choices {
-            let mut c = Candidate::new(params.clone(), &l.scenario)?;
-            c.dampers = *d;
-            c.speed = speed;
-            c.seed = seed;
-            cands.push(c);
-        }
-    }
-    let outs = Ensemble::new(eval, robust, None, params.clone())?.evaluate_candidates(&cands)?;
+    // Each choice as a route design at the route's speed: the ensemble runs it on every leg
+    // (at V × V_i/V_1), as the optimiser's evaluations did.
+    let mut first = Candidate::new(params.clone(), &legs[0].scenario)?;
+    first.speed = v_route;
+    first.seed = seed;
+    let cands: Vec<Candidate> = choices.iter().map(|(_, d)| Candidate { dampers: *d, ..first.clone() }).collect();
+    let mut ensemble = Ensemble::new(eval, robust, Some(legs), params)?;
+    let speeds = ensemble.leg_speeds(v_route);
+    let outs = ensemble.evaluate_legs(&cands)?;
     let wsum: f64 = legs.iter().map(|l| l.weight).sum();
     let weighted = |w: &[f64]| legs.iter().zip(w).map(|(l, x)| l.weight * x).sum::<f64>() / wsum;
-    let n = choices.len();
     let result: Vec<RouteChoice> = choices
         .iter()
-        .enumerate()
-        .map(|(j, (name, d))| {
-            let per_leg: Vec<&Outcome> = (0..legs.len()).map(|i| &outs[i * n + j]).collect();
+        .zip(&outs)
+        .map(|((name, d), per_leg)| {
             let wear: Vec<f64> = per_leg.iter().map(|o| if o.status.is_ok() { o.wear } else { f64::NAN }).collect();
             RouteChoice {
                 name: name.clone(),
