@@ -7,6 +7,8 @@ use super::usage;
 use crate::batch::{Backend, Evaluator, GpuOptions, Precision, Progress};
 use crate::params::Params;
 use crate::sim::{Candidate, Outcome};
+// The result columns, the same in `batch` output and the study files.
+use crate::study::record::OUT_COLS;
 use clap::Args;
 use serde_json::json;
 use std::collections::HashMap;
@@ -248,17 +250,6 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     eprintln!("{} candidates, {} failed, {:.2} s on backend {}", outs.len(), failed, wall, backend.name());
     Ok(())
 }
-
-const OUT_COLS: [&str; 8] = [
-    "wear_N",
-    "comfort_m_s2",
-    "safety_N",
-    "safety_limit_N",
-    "status",
-    "max_lateral_displacement_m",
-    "flange_contact_fraction",
-    "peak_flange_force_N",
-];
 
 fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> String {
     let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
