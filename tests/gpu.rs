@@ -15,14 +15,12 @@ use common::bits;
 /// The evaluator every command builds for `--backend gpu --precision P`
 /// (`BOGIEOPT_ADAPTER` picks the adapter), or None (skip) where no adapter exists.
 fn gpu_evaluator(precision: Precision) -> Option<Evaluator> {
-    let adapter = std::env::var("BOGIEOPT_ADAPTER").ok();
-    match Evaluator::with_gpu(Backend::Gpu, Some(2), GpuOptions { adapter: adapter.clone(), precision: Precision::F32 })
-    {
-        Ok(ev) if precision == Precision::F32 => {
+    let opts = GpuOptions { adapter: std::env::var("BOGIEOPT_ADAPTER").ok(), precision };
+    match Evaluator::with_gpu(Backend::Gpu, Some(2), opts) {
+        Ok(ev) => {
             eprintln!("GPU tests on {}", ev.describe());
             Some(ev)
         }
-        Ok(_) => Some(Evaluator::with_gpu(Backend::Gpu, Some(2), GpuOptions { adapter, precision }).unwrap()),
         Err(e) if gpu::gpu_required() => panic!("BOGIEOPT_REQUIRE_GPU=1 but no usable adapter: {e}"),
         Err(e) => {
             eprintln!("skipping GPU test (set BOGIEOPT_REQUIRE_GPU=1 to make this a failure): {e}");
@@ -31,6 +29,8 @@ fn gpu_evaluator(precision: Precision) -> Option<Evaluator> {
     }
 }
 
+/// Whether the adapter offers f64 shaders (callers have checked that one exists); f64
+/// tests ask this before [`gpu_evaluator`]`(Precision::F64)`.
 fn has_f64() -> bool {
     let mut ev = gpu_evaluator(Precision::F32).expect("checked by the caller");
     ev.gpu_runner().unwrap().ctx.has_f64
