@@ -60,18 +60,6 @@ impl Precision {
     }
 }
 
-impl std::str::FromStr for Precision {
-    type Err = String;
-    /// `--precision f32|f64`.
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "f32" => Ok(Precision::F32),
-            "f64" => Ok(Precision::F64),
-            _ => Err(format!("unknown precision `{s}` (allowed: f32, f64)")),
-        }
-    }
-}
-
 /// Where and how the GPU backend runs (ignored by the CPU backends).
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct GpuOptions {
@@ -94,6 +82,16 @@ impl Backend {
             Backend::Gpu => 64,
         }
     }
+    /// The name a study records for the numbers of this backend at GPU precision
+    /// `precision` (ignored by the CPU backends): `gpu-f32` and `gpu-f64` differ, so
+    /// `merge` refuses to join their shards.
+    pub fn label(self, precision: Precision) -> String {
+        match self {
+            Backend::Gpu => format!("gpu-{}", precision.name()),
+            b => b.name().to_string(),
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Backend::Scalar => "scalar",

@@ -84,7 +84,7 @@ pub fn spec_of(a: &MapArgs, base: &crate::params::Params) -> anyhow::Result<MapS
 pub fn run(a: MapArgs) -> anyhow::Result<()> {
     let base = a.run.params()?;
     let backend = a.exec.backend(Backend::Simd)?;
-    let map = MapStudy::new(spec_of(&a, &base)?, &base, backend).map_err(cli_err)?;
+    let map = MapStudy::new(spec_of(&a, &base)?, &base, &backend.label(a.exec.gpu().precision)).map_err(cli_err)?;
     let shard = a.study.shard.unwrap_or(Shard::ALL);
     let header = map.header(shard);
     let n = shard.len_of(map.total());
@@ -116,7 +116,11 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
     w.finish(None)?.commit()?;
     eprintln!("{n} points (shard {shard} of a {}-point map), {wall:.2} s on backend {}", map.total(), backend.name());
     if let Some(b) = best {
-        eprintln!("lowest Γw = {} N at {}", b.wear, describe(&header.columns, &b.input));
+        eprintln!(
+            "lowest Γw = {} N at {}",
+            b.wear,
+            describe(&header.columns, &b.input().map(str::to_string).collect::<Vec<_>>())
+        );
     }
     if let Some(dir) = &a.study.plots {
         map_charts(dir, &map.spec, &rows)?;

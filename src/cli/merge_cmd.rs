@@ -26,12 +26,19 @@ pub struct MergeArgs {
 
 pub fn run(a: MergeArgs) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
-    let mut files = Vec::with_capacity(a.files.len());
-    for p in &a.files {
-        let name = p.display().to_string();
-        let text = std::fs::read_to_string(p).map_err(|e| usage(format!("cannot read {name}: {e}")))?;
-        files.push((name.clone(), record::parse_study_file(&name, &text).map_err(cli_err)?));
-    }
+    // Shards are read and parsed in parallel (order kept): 1000 shards of 1000 rows in
+    // about a second on two cores (results/benchmarks.md).
+    use rayon::prelude::*;
+    let files = a
+        .files
+        .par_iter()
+        .map(|p| {
+            let name = p.display().to_string();
+            let text = std::fs::read_to_string(p).map_err(|e| usage(format!("cannot read {name}: {e}")))?;
+            let f = record::parse_study_file(&name, &text).map_err(cli_err)?;
+            Ok((name, f))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let shards = files.len();
     let merged = study::merge::merge(files).map_err(cli_err)?;
     let kind = merged.header.kind.clone();
@@ -41,17 +48,17 @@ pub fn run(a: MergeArgs) -> anyhow::Result<()> {
         merged.rows.iter().for_each(|r| values.push(r));
     }
     // A map's rows go to --output or standard output; a Monte Carlo's to --output only.
+    let summary = mc.then(|| values.summary());
     if a.output.is_some() || !mc {
         let (format, sink) = Sink::open(a.output.as_deref(), a.json)?;
         let mut w = RowWriter::new(sink, format, &merged.header)?;
         for r in &merged.rows {
             w.push(r)?;
         }
-        let summary = mc.then(|| values.summary().to_json());
-        w.finish(summary.as_ref())?.commit()?;
+        w.finish(summary.as_ref().map(|s| s.to_json()).as_ref())?.commit()?;
     }
-    if mc {
-        print_summary(&merged.header, &values.summary(), a.json);
+    if let Some(s) = &summary {
+        print_summary(&merged.header, s, a.json);
     }
     eprintln!(
         "merged {shards} shards of a {kind} of {} points in {:.2} s",

@@ -54,7 +54,7 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
         seed: a.seed,
         realisations: a.realisations,
     };
-    let mc = MonteCarloStudy::new(&spec, base, backend).map_err(cli_err)?;
+    let mc = MonteCarloStudy::new(&spec, base, &backend.label(a.exec.gpu().precision)).map_err(cli_err)?;
     let shard = a.study.shard.unwrap_or(Shard::ALL);
     let header = mc.header(shard);
     let n = shard.len_of(mc.realisations);

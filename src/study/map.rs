@@ -8,7 +8,7 @@
 use super::record::{Header, Row};
 use super::shard::Shard;
 use super::{stream, StudyError};
-use crate::batch::Backend;
+
 use crate::params::{Params, VerticalLevel};
 use crate::sim::{Candidate, Outcome, SimError};
 use serde_json::json;
@@ -154,7 +154,8 @@ impl MapSpec {
 /// A validated map, ready to run.
 pub struct MapStudy {
     pub spec: MapSpec,
-    pub backend: Backend,
+    /// The backend label ([`crate::batch::Backend::label`]) the header records.
+    pub engine: String,
     total: u64,
     /// Parameters per (irregularity, lateral amplitude) pair, index i_irr·n_lat + i_lat.
     params: Vec<Arc<Params>>,
@@ -167,7 +168,7 @@ fn invalid(flag: &str, value: impl ToString, allowed: impl Into<String>) -> Stud
 
 impl MapStudy {
     /// Checks every factor value against `base` and prepares the parameter sets.
-    pub fn new(mut spec: MapSpec, base: &Params, backend: Backend) -> Result<MapStudy, StudyError> {
+    pub fn new(mut spec: MapSpec, base: &Params, engine: &str) -> Result<MapStudy, StudyError> {
         let total = spec.len().ok_or_else(|| {
             invalid("the map", format!("{:?} values per factor", spec.sizes()), format!("at most {MAX_POINTS} points"))
         })?;
@@ -222,10 +223,10 @@ impl MapStudy {
             "scenario": spec.scenario, "track.vertical": spec.irregularity,
             "track.lateral_amplitude": spec.lateral_amplitude, "seed": spec.seed, "speed": spec.speed,
             "cx": spec.cx, "cy": spec.cy, "cz": spec.cz,
-            "backend": backend.name(), "params_fnv1a": super::params_hash(base),
+            "backend": engine, "params_fnv1a": super::params_hash(base),
         });
         let header = Header::new("map", spec_json, Shard::ALL, total, COLUMNS.iter().map(|c| c.to_string()).collect());
-        Ok(MapStudy { spec, backend, total, params, header })
+        Ok(MapStudy { spec, engine: engine.to_string(), total, params, header })
     }
 
     pub fn total(&self) -> u64 {
@@ -413,10 +414,32 @@ impl HeatMap {
 mod tests {
     use super::*;
 
+    /// GPU f32 and GPU f64 give different numbers: their headers are different studies,
+    /// and `merge` refuses to join their shards.
+    #[test]
+    fn gpu_precisions_are_different_studies() {
+        use crate::batch::{Backend, Precision};
+        use crate::study::record::{Format, StudyFile};
+        let p = Params::defaults();
+        let study = |prec| MapStudy::new(MapSpec::figure2(&p), &p, &Backend::Gpu.label(prec)).unwrap();
+        let (a, b) = (study(Precision::F32), study(Precision::F64));
+        assert_eq!(a.header(Shard::ALL).spec["backend"], "gpu-f32");
+        assert_ne!(a.header(Shard::ALL).id, b.header(Shard::ALL).id);
+        let file = |m: &MapStudy, index| StudyFile {
+            header: m.header(Shard { index, count: 2 }),
+            format: Format::Csv,
+            rows: Vec::new(),
+        };
+        let e = crate::study::merge::merge(vec![("a.csv".into(), file(&a, 1)), ("b.csv".into(), file(&b, 2))])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("different studies") && e.contains("gpu-f32") && e.contains("gpu-f64"), "{e}");
+    }
+
     #[test]
     fn figure2_default_has_60_points_in_documented_order() {
         let p = Params::defaults();
-        let m = MapStudy::new(MapSpec::figure2(&p), &p, Backend::Simd).unwrap();
+        let m = MapStudy::new(MapSpec::figure2(&p), &p, "simd").unwrap();
         assert_eq!(m.total(), 3 * 5 * 4);
         // cz fastest, then cy: point 1 is the next Cy, point 4 the next speed, 20 the next level.
         assert_eq!(m.candidate(1).dampers, [1e5, 1e3, 1e5]);
@@ -434,18 +457,18 @@ mod tests {
         let p = Params::defaults();
         let mut s = MapSpec::figure2(&p);
         s.cy.push(6e5);
-        let e = MapStudy::new(s, &p, Backend::Simd).err().unwrap().to_string();
+        let e = MapStudy::new(s, &p, "simd").err().unwrap().to_string();
         assert!(e.contains("--cy") && e.contains("600000") && e.contains("500000"), "{e}");
         let mut s = MapSpec::figure2(&p);
         s.scenario = vec!["P9".into()];
-        let e = MapStudy::new(s, &p, Backend::Simd).err().unwrap().to_string();
+        let e = MapStudy::new(s, &p, "simd").err().unwrap().to_string();
         assert!(e.contains("--scenario") && e.contains("P9") && e.contains("P5"), "{e}");
         let mut s = MapSpec::figure2(&p);
         s.irregularity = vec!["rough".into()];
-        assert!(MapStudy::new(s, &p, Backend::Simd).err().unwrap().to_string().contains("--irregularity rough"));
+        assert!(MapStudy::new(s, &p, "simd").err().unwrap().to_string().contains("--irregularity rough"));
         let mut s = MapSpec::figure2(&p);
         s.speed = vec![0.0];
-        assert!(MapStudy::new(s, &p, Backend::Simd).err().unwrap().to_string().contains("--speed 0"));
+        assert!(MapStudy::new(s, &p, "simd").err().unwrap().to_string().contains("--speed 0"));
     }
 
     #[test]

@@ -6,7 +6,7 @@ use super::record::{Header, Row};
 use super::shard::Shard;
 use super::stats::{self, Distribution, Proportion, RunningPoint};
 use super::{stream, StudyError};
-use crate::batch::Backend;
+
 use crate::params::Params;
 use crate::sim::{Candidate, Outcome, SimError};
 use serde_json::{json, Value};
@@ -31,12 +31,13 @@ pub struct MonteCarloSpec {
 pub struct MonteCarloStudy {
     template: Candidate,
     pub realisations: u64,
-    pub backend: Backend,
+    /// The backend label ([`crate::batch::Backend::label`]) the header records.
+    pub engine: String,
     header: Header,
 }
 
 impl MonteCarloStudy {
-    pub fn new(spec: &MonteCarloSpec, base: Params, backend: Backend) -> Result<MonteCarloStudy, StudyError> {
+    pub fn new(spec: &MonteCarloSpec, base: Params, engine: &str) -> Result<MonteCarloStudy, StudyError> {
         if spec.realisations == 0 || spec.realisations >= 1 << 61 {
             return Err(StudyError::Invalid {
                 flag: "--realisations".into(),
@@ -57,7 +58,7 @@ impl MonteCarloStudy {
         }
         c.validate()?;
         let spec_json = json!({"scenario": c.scenario.name, "damping": c.dampers, "speed": c.speed, "seed": c.seed,
-            "realisations": spec.realisations, "backend": backend.name(), "params_fnv1a": hash});
+            "realisations": spec.realisations, "backend": engine, "params_fnv1a": hash});
         let header = Header::new(
             "montecarlo",
             spec_json,
@@ -65,7 +66,7 @@ impl MonteCarloStudy {
             spec.realisations,
             COLUMNS.iter().map(|c| c.to_string()).collect(),
         );
-        Ok(MonteCarloStudy { template: c, realisations: spec.realisations, backend, header })
+        Ok(MonteCarloStudy { template: c, realisations: spec.realisations, engine: engine.to_string(), header })
     }
 
     pub fn header(&self, shard: Shard) -> Header {
@@ -261,7 +262,7 @@ mod tests {
             seed: Some(3),
             realisations: 1_000_000,
         };
-        let mc = MonteCarloStudy::new(&spec, p, Backend::Simd).unwrap();
+        let mc = MonteCarloStudy::new(&spec, p, "simd").unwrap();
         let mut largest = 0usize;
         let mut calls = 0usize;
         let mut eval = |c: &[Candidate]| -> Result<Vec<Outcome>, SimError> {
@@ -290,12 +291,12 @@ mod tests {
     fn summary_is_independent_of_block_size_and_shards() {
         let p = Params::defaults();
         let spec = MonteCarloSpec { scenario: "P1".into(), dampers: None, speed: None, seed: None, realisations: 1000 };
-        let mc = MonteCarloStudy::new(&spec, p, Backend::Simd).unwrap();
+        let mc = MonteCarloStudy::new(&spec, p, "simd").unwrap();
         let mut eval = |c: &[Candidate]| -> Result<Vec<Outcome>, SimError> { Ok(c.iter().map(fake).collect()) };
         let a = mc.run(Shard::ALL, 7, &mut eval, |_, _| Ok(())).unwrap();
         let b = mc.run(Shard::ALL, 1000, &mut eval, |_, _| Ok(())).unwrap();
         assert_eq!(a, b);
-        let e = MonteCarloStudy::new(&MonteCarloSpec { realisations: 0, ..spec }, Params::defaults(), Backend::Simd)
+        let e = MonteCarloStudy::new(&MonteCarloSpec { realisations: 0, ..spec }, Params::defaults(), "simd")
             .err()
             .unwrap()
             .to_string();

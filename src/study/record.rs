@@ -69,16 +69,20 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// One point's inputs (texts, in `Header::columns` order) and results.
+/// One point's inputs and results. The row keeps its CSV line (inputs as texts, in
+/// `Header::columns` order, then the results in [`OUT_COLS`] order) beside the parsed
+/// numbers: a CSV file is written and merged by copying lines, one allocation per row, so
+/// that `merge` of 10^6 rows costs the reading, not float formatting.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
-    pub input: Vec<String>,
+    line: String,
+    /// Number of input fields at the start of `line`.
+    inputs: usize,
     pub wear: f64,
     pub comfort: f64,
     pub safety: f64,
     pub safety_limit: f64,
-    /// `ok` or `failed: reason` (commas turned into `;` so the CSV stays one field).
-    pub status: String,
+    ok: bool,
     pub max_lateral_displacement: f64,
     pub flange_contact_fraction: f64,
     pub peak_flange_force: f64,
@@ -86,20 +90,79 @@ pub struct Row {
 
 impl Row {
     pub fn new(input: Vec<String>, o: &Outcome) -> Row {
+        let v = [o.wear, o.comfort, o.safety, o.safety_limit];
+        let w = [o.max_lateral_displacement, o.flange_contact_fraction, o.peak_flange_force];
+        // `ok` or `failed: reason` (commas turned into `;` so the CSV stays one field).
+        Row::assemble(&input, v, &o.status.label().replace(',', ";"), w)
+    }
+
+    /// A row from its input texts, its first four results, its status and its last three.
+    fn assemble(input: &[String], v: [f64; 4], status: &str, w: [f64; 3]) -> Row {
+        let mut line = input.join(",");
+        line.push_str(&format!(",{},{},{},{},{status},{},{},{}", v[0], v[1], v[2], v[3], w[0], w[1], w[2]));
         Row {
-            input,
-            wear: o.wear,
-            comfort: o.comfort,
-            safety: o.safety,
-            safety_limit: o.safety_limit,
-            status: o.status.label().replace(',', ";"),
-            max_lateral_displacement: o.max_lateral_displacement,
-            flange_contact_fraction: o.flange_contact_fraction,
-            peak_flange_force: o.peak_flange_force,
+            line,
+            inputs: input.len(),
+            wear: v[0],
+            comfort: v[1],
+            safety: v[2],
+            safety_limit: v[3],
+            ok: status == "ok",
+            max_lateral_displacement: w[0],
+            flange_contact_fraction: w[1],
+            peak_flange_force: w[2],
         }
     }
+
+    /// Parses one CSV line of a study with `inputs` input columns; the error says which
+    /// field is wrong.
+    pub fn from_csv(line: &str, inputs: usize) -> Result<Row, String> {
+        let ncols = inputs + OUT_COLS.len();
+        let mut f = [""; OUT_COLS.len()];
+        let mut count = 0;
+        for (i, field) in line.split(',').enumerate() {
+            if i >= inputs && i < ncols {
+                f[i - inputs] = field;
+            }
+            count += 1;
+        }
+        if count != ncols {
+            return Err(format!("{count} fields, the study has {ncols}"));
+        }
+        let n = |i: usize| -> Result<f64, String> {
+            f[i].parse::<f64>().map_err(|_| format!("`{}` ({}) is not a number", f[i], OUT_COLS[i]))
+        };
+        Ok(Row {
+            line: line.to_string(),
+            inputs,
+            wear: n(0)?,
+            comfort: n(1)?,
+            safety: n(2)?,
+            safety_limit: n(3)?,
+            ok: f[4] == "ok",
+            max_lateral_displacement: n(5)?,
+            flange_contact_fraction: n(6)?,
+            peak_flange_force: n(7)?,
+        })
+    }
+
+    /// The input texts, in `Header::columns` order.
+    pub fn input(&self) -> impl Iterator<Item = &str> {
+        self.line.split(',').take(self.inputs)
+    }
+
+    /// `ok` or `failed: reason`.
+    pub fn status(&self) -> &str {
+        self.line.split(',').nth(self.inputs + 4).unwrap_or("")
+    }
+
+    /// The row's CSV line (without the newline).
+    pub fn csv(&self) -> &str {
+        &self.line
+    }
+
     pub fn is_ok(&self) -> bool {
-        self.status == "ok"
+        self.ok
     }
 }
 
@@ -132,28 +195,11 @@ fn num(v: f64) -> Value {
 /// The JSON object of one row (the shape of a `batch --json` result).
 pub fn row_json(columns: &[String], r: &Row) -> Value {
     let input: serde_json::Map<String, Value> =
-        columns.iter().zip(&r.input).map(|(c, v)| (c.clone(), json!(v))).collect();
+        columns.iter().zip(r.input()).map(|(c, v)| (c.clone(), json!(v))).collect();
     json!({"input": input, "wear": num(r.wear), "comfort": num(r.comfort), "safety": num(r.safety),
-        "safety_limit": num(r.safety_limit), "status": r.status,
+        "safety_limit": num(r.safety_limit), "status": r.status(),
         "max_lateral_displacement": num(r.max_lateral_displacement),
         "flange_contact_fraction": num(r.flange_contact_fraction), "peak_flange_force": num(r.peak_flange_force)})
-}
-
-/// One CSV line of a row (without the newline).
-pub fn row_csv(r: &Row) -> String {
-    let mut s = r.input.join(",");
-    s.push_str(&format!(
-        ",{},{},{},{},{},{},{},{}",
-        r.wear,
-        r.comfort,
-        r.safety,
-        r.safety_limit,
-        r.status,
-        r.max_lateral_displacement,
-        r.flange_contact_fraction,
-        r.peak_flange_force
-    ));
-    s
 }
 
 /// Writes a study file row by row (streaming: nothing is kept).
@@ -181,7 +227,7 @@ impl<W: Write> RowWriter<W> {
 
     pub fn push(&mut self, r: &Row) -> std::io::Result<()> {
         match self.format {
-            Format::Csv => writeln!(self.w, "{}", row_csv(r))?,
+            Format::Csv => writeln!(self.w, "{}", r.csv())?,
             Format::Json => {
                 let sep = if self.rows == 0 { "\n" } else { ",\n" };
                 write!(self.w, "{sep}{}", row_json(&self.columns, r))?
@@ -248,17 +294,9 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
                 .and_then(|s| s.as_str())
                 .ok_or_else(|| bad(format!("result {i}: `status` is missing")))?
                 .to_string();
-            rows.push(Row {
-                input,
-                wear: f("wear")?,
-                comfort: f("comfort")?,
-                safety: f("safety")?,
-                safety_limit: f("safety_limit")?,
-                status,
-                max_lateral_displacement: f("max_lateral_displacement")?,
-                flange_contact_fraction: f("flange_contact_fraction")?,
-                peak_flange_force: f("peak_flange_force")?,
-            });
+            let v = [f("wear")?, f("comfort")?, f("safety")?, f("safety_limit")?];
+            let w = [f("max_lateral_displacement")?, f("flange_contact_fraction")?, f("peak_flange_force")?];
+            rows.push(Row::assemble(&input, v, &status, w));
         }
         return Ok(StudyFile { header, format: Format::Json, rows });
     }
@@ -268,8 +306,7 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
         bad("does not start with `# bogieopt-study`: it was not written by `map` or `montecarlo --output`".into())
     })?;
     let header: Header = serde_json::from_str(h).map_err(|e| bad(format!("damaged study header ({e})")))?;
-    let ncols = header.columns.len() + OUT_COLS.len();
-    let mut rows = Vec::new();
+    let mut rows = Vec::with_capacity(header.shard().map_or(0, |s| s.len_of(header.total)).min(1 << 20) as usize);
     let mut seen_columns = false;
     for (ln, line) in lines {
         if line.trim().is_empty() || line.starts_with('#') {
@@ -279,25 +316,39 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
             seen_columns = true;
             continue;
         }
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != ncols {
-            return Err(bad(format!("line {}: {} fields, the study has {ncols}", ln + 1, f.len())));
-        }
-        let k = header.columns.len();
-        let n = |i: usize| -> Result<f64, StudyError> {
-            f[k + i].parse::<f64>().map_err(|_| bad(format!("line {}: `{}` is not a number", ln + 1, f[k + i])))
-        };
-        rows.push(Row {
-            input: f[..k].iter().map(|s| s.to_string()).collect(),
-            wear: n(0)?,
-            comfort: n(1)?,
-            safety: n(2)?,
-            safety_limit: n(3)?,
-            status: f[k + 4].to_string(),
-            max_lateral_displacement: n(5)?,
-            flange_contact_fraction: n(6)?,
-            peak_flange_force: n(7)?,
-        });
+        rows.push(Row::from_csv(line, header.columns.len()).map_err(|e| bad(format!("line {}: {e}", ln + 1)))?);
     }
     Ok(StudyFile { header, format: Format::Csv, rows })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(status: &str, wear: f64) -> Row {
+        let input = vec!["P1".to_string(), "1e5".to_string(), "low".to_string()];
+        Row::assemble(&input, [wear, 1.25, 3000.5, 47794.0], status, [0.004, 0.1, 0.0])
+    }
+
+    /// A row read back from its CSV line is the same row: the same bits in every number,
+    /// the same input texts and status, for an ok row and a failed one.
+    #[test]
+    fn csv_line_round_trips() {
+        for r in [row("ok", 1.2345678901234567), row("failed: derailed (flange force 1e6 N; step 4)", f64::MAX)] {
+            let back = Row::from_csv(r.csv(), 3).unwrap();
+            assert_eq!(back, r);
+            assert_eq!(back.wear.to_bits(), r.wear.to_bits());
+            assert_eq!(back.input().collect::<Vec<_>>(), ["P1", "1e5", "low"]);
+            assert_eq!(back.status(), r.status());
+            assert_eq!(back.is_ok(), r.status() == "ok");
+        }
+    }
+
+    #[test]
+    fn bad_csv_lines_name_the_field() {
+        let e = Row::from_csv("P1,1e5,low,1.2,x,3,4,ok,5,6,7", 3).unwrap_err();
+        assert!(e.contains("`x` (comfort_m_s2) is not a number"), "{e}");
+        let e = Row::from_csv("P1,1e5,1.2,1,3,4,ok,5,6,7", 3).unwrap_err();
+        assert!(e.contains("10 fields, the study has 11"), "{e}");
+    }
 }
