@@ -72,5 +72,9 @@ pub fn run(a: MergeArgs) -> anyhow::Result<()> {
             map_charts(dir, &spec, &merged.rows)?;
         }
     }
+    // The command ends here: leave a million rows' memory to the process exit instead of
+    // freeing each string (a tenth of the merge's time at 10^6 rows).
+    std::mem::forget(merged);
+    std::mem::forget(values);
     Ok(())
 }

@@ -425,10 +425,12 @@ mod tests {
         let (a, b) = (study(Precision::F32), study(Precision::F64));
         assert_eq!(a.header(Shard::ALL).spec["backend"], "gpu-f32");
         assert_ne!(a.header(Shard::ALL).id, b.header(Shard::ALL).id);
+        // Each file holds its shard's 30 rows, so only the studies differ.
+        let row = crate::study::Row::from_csv("P1,1e5,0,1e5,20,1,ideal,0,1,1,1,1,ok,0,0,0", COLUMNS.len()).unwrap();
         let file = |m: &MapStudy, index| StudyFile {
             header: m.header(Shard { index, count: 2 }),
             format: Format::Csv,
-            rows: Vec::new(),
+            rows: vec![row.clone(); 30],
         };
         let e = crate::study::merge::merge(vec![("a.csv".into(), file(&a, 1)), ("b.csv".into(), file(&b, 2))])
             .unwrap_err()

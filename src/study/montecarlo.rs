@@ -149,12 +149,16 @@ impl Values {
     }
 
     pub fn summary(&self) -> Summary {
+        let (wear, (comfort, safety)) = rayon::join(
+            || stats::distribution(&self.wear),
+            || rayon::join(|| stats::distribution(&self.comfort), || stats::distribution(&self.safety)),
+        );
         Summary {
             realisations: self.realisations,
             failed: self.failed,
-            wear: stats::distribution(&self.wear),
-            comfort: stats::distribution(&self.comfort),
-            safety: stats::distribution(&self.safety),
+            wear,
+            comfort,
+            safety,
             exceedance: stats::wilson(self.exceeded, self.realisations),
             safety_limit: self.safety_limit,
         }

@@ -119,12 +119,16 @@ impl Row {
     pub fn from_csv(line: &str, inputs: usize) -> Result<Row, String> {
         let ncols = inputs + OUT_COLS.len();
         let mut f = [""; OUT_COLS.len()];
-        let mut count = 0;
-        for (i, field) in line.split(',').enumerate() {
-            if i >= inputs && i < ncols {
-                f[i - inputs] = field;
+        // One pass over the bytes (a study file is ASCII where it matters: commas separate).
+        let (mut count, mut start) = (0usize, 0usize);
+        for (i, &b) in line.as_bytes().iter().chain([&b',']).enumerate() {
+            if b == b',' {
+                if count >= inputs && count < ncols {
+                    f[count - inputs] = &line[start..i.min(line.len())];
+                }
+                count += 1;
+                start = i + 1;
             }
-            count += 1;
         }
         if count != ncols {
             return Err(format!("{count} fields, the study has {ncols}"));

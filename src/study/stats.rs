@@ -56,7 +56,8 @@ pub fn distribution(x: &[f64]) -> Distribution {
         (f64::NAN, [f64::NAN, f64::NAN])
     };
     let mut sorted = x.to_vec();
-    sorted.sort_by(f64::total_cmp);
+    // Unstable is exact here: values equal under total_cmp have equal bits.
+    sorted.sort_unstable_by(f64::total_cmp);
     Distribution {
         n: n as u64,
         mean,
