@@ -108,6 +108,44 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// The cost of the profile geometry's table lookup (issue 10 target: at most +20 % per
+/// candidate-step against the constant geometry), same candidates, same run. `P1` is
+/// tangent track (the flange contact's FASTSIM stays skipped), `mixed` P1..P5 (curves put
+/// some lanes on the flange, so a chunk then runs a third FASTSIM problem).
+fn bench_geometry(c: &mut Criterion) {
+    use bogieopt::params::Geometry;
+    let mut g = c.benchmark_group("geometry");
+    g.sample_size(10);
+    if quick() {
+        g.measurement_time(Duration::from_secs(2)).warm_up_time(Duration::from_millis(300));
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let isa = Isa::detect();
+    for (name, tangent) in [("P1", true), ("mixed", false)] {
+        for geometry in [Geometry::Paper, Geometry::Profile] {
+            let mut cands = common::candidates_on(64, geometry);
+            if tangent {
+                let p1 = cands[0].scenario.clone();
+                cands.iter_mut().for_each(|c| {
+                    c.scenario = p1.clone();
+                    c.speed = p1.speed;
+                });
+            }
+            for backend in [Backend::Simd, Backend::SimdF32] {
+                let batch = build_batch(&cands, backend.width(), &mut TrackCache::new(1 << 30)).unwrap();
+                let steps = batch.total_steps();
+                g.throughput(Throughput::Elements(steps));
+                let id = BenchmarkId::new(
+                    format!("{name}-{}-{}", backend.name(), format!("{geometry:?}").to_lowercase()),
+                    64,
+                );
+                g.bench_with_input(id, &batch, |bch, b| bch.iter(|| cpu::run(&pool, isa, backend, b, None, 0, steps)));
+            }
+        }
+    }
+    g.finish();
+}
+
 fn bench_track(c: &mut Criterion) {
     use bogieopt::track::irregularity::{HarmonicProfile, VerticalPsd, DEFAULT_HARMONICS, DEFAULT_OMEGA_U};
     use bogieopt::track::rng::{realisation_rng, Purpose};
@@ -145,5 +183,5 @@ fn bench_testbank(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_contact, bench_step, bench_track, bench_testbank);
+criterion_group!(benches, bench_contact, bench_step, bench_geometry, bench_track, bench_testbank);
 criterion_main!(benches);

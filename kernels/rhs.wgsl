@@ -83,64 +83,75 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
     var mz_sum = zero;
     let rel_y = y - tr.y;
     let rel_vy = vy - v * tr.dy;
-    // The wheel loop of the CPU, split around the creep forces so that a mapping can solve
-    // both wheels' FASTSIM problems together (`creep_forces`, kernels/creep_*.wgsl). No
-    // sum crosses the split: every quantity is computed by the same operations in the
-    // same order as in the single loop of src/dynamics/rhs.rs.
-    var probs: array<TangentialProblem, 2>;
-    for (var i = 0u; i < 2u; i++) {
-        let s = select(real(-1.0), real(1.0), i == 0u);
-        let sa0 = s * r.a0;
-        // Normal problem: penetration along the contact normal and its rate.
-        let cone = s * r.conicity;
-        let lift = z + sa0 * phi - tr.z[i] - cone * rel_y;
-        let lift_rate = vz + sa0 * vphi - v * tr.dz[i] - cone * rel_vy;
-        let delta = r.delta_stat - lift * r.cos_d0;
-        let delta_rate = -lift_rate * r.cos_d0;
-        let dpos = lmax(delta, zero);
-        let n_el = r.k_hertz * (dpos * sqrt(dpos));
-        let in_contact = delta > zero;
-        let normal = select(zero, lmax(n_el + r.c_normal * delta_rate, zero), in_contact);
-        // Hertz ellipse scaled from the reference load: a, b ∝ N^{1/3}.
-        let scale = cbrt(lmax(normal * m.inv_n_ref, real(1e-12)));
-        let a = r.a_ref * scale;
-        let b = r.b_ref * scale;
-        let xi = vx * m.inv_speed - kappa * y - sa0 * (vpsi * m.inv_speed + kappa * r.cos_cant)
-            - cone * rel_y * m.inv_r0;
-        let eta = ((vy - v * psi + r.r0 * vphi) * r.cos_d0 + s * r.sin_d0 * lift_rate) * m.inv_speed;
-        let spin = (vpsi + yaw_rate_track) * r.cos_d0 * m.inv_speed + phi * r.cos_d0 * m.inv_r0
-            - s * r.sin_d0 * m.inv_r0;
-        probs[i] = TangentialProblem(a, b, normal, xi, eta, spin, r.mu, a * r.l1_per_a, a * r.l2_per_a, a * r.l3_per_a);
-    }
-    var forces = creep_forces(probs[0], probs[1], lid);
-    for (var i = 0u; i < 2u; i++) {
-        let s = select(real(-1.0), real(1.0), i == 0u);
-        let sa0 = s * r.a0;
-        let p = probs[i];
-        let normal = p.normal;
-        let f = forces[i];
-        // Contact-frame forces into the track frame.
-        let fy_t = f.fy * r.cos_d0 - s * normal * r.sin_d0;
-        let fz_t = s * f.fy * r.sin_d0 + normal * r.cos_d0;
-        // Flange: a one-sided spring-damper on the wheel–rail relative lateral position.
-        let overlap = s * rel_y - r.flange_gap;
-        let overlap_rate = s * rel_vy;
-        let push = lmax(r.flange_k * overlap + r.flange_c * overlap_rate, zero);
-        let flange = select(zero, -s * push, overlap > zero);
-        let fy_wheel = fy_t + flange;
-        fx_sum += f.fx;
-        fy_sum += fy_wheel;
-        fz_sum += fz_t;
-        mx_sum += sa0 * fz_t + r.r0 * fy_wheel;
-        mz_sum += -sa0 * f.fx + r.cos_d0 * f.mz;
-        out.xi[i] = p.xi;
-        out.eta[i] = p.eta;
-        out.spin[i] = p.spin;
-        out.normal[i] = normal;
-        out.wear[i] = wear_number(f, p.xi, p.eta, p.spin);
-        out.creep[i] = f;
-        out.flange_overlap[i] = overlap;
-        out.flange_force[i] = flange;
+    if GEOMETRY_PROFILE {
+        // kernels/profile.wgsl (`profile_wheels` of src/dynamics/rhs.rs).
+        let w = profile_wheels(m, tr, st, rel_y, rel_vy, lid);
+        out = w.out;
+        fx_sum = w.sums[0];
+        fy_sum = w.sums[1];
+        fz_sum = w.sums[2];
+        mx_sum = w.sums[3];
+        mz_sum = w.sums[4];
+    } else {
+        // The wheel loop of the CPU, split around the creep forces so that a mapping can solve
+        // both wheels' FASTSIM problems together (`creep_forces`, kernels/creep_*.wgsl). No
+        // sum crosses the split: every quantity is computed by the same operations in the
+        // same order as in the single loop of src/dynamics/rhs.rs.
+        var probs: array<TangentialProblem, 2>;
+        for (var i = 0u; i < 2u; i++) {
+            let s = select(real(-1.0), real(1.0), i == 0u);
+            let sa0 = s * r.a0;
+            // Normal problem: penetration along the contact normal and its rate.
+            let cone = s * r.conicity;
+            let lift = z + sa0 * phi - tr.z[i] - cone * rel_y;
+            let lift_rate = vz + sa0 * vphi - v * tr.dz[i] - cone * rel_vy;
+            let delta = r.delta_stat - lift * r.cos_d0;
+            let delta_rate = -lift_rate * r.cos_d0;
+            let dpos = lmax(delta, zero);
+            let n_el = r.k_hertz * (dpos * sqrt(dpos));
+            let in_contact = delta > zero;
+            let normal = select(zero, lmax(n_el + r.c_normal * delta_rate, zero), in_contact);
+            // Hertz ellipse scaled from the reference load: a, b ∝ N^{1/3}.
+            let scale = cbrt(lmax(normal * m.inv_n_ref, real(1e-12)));
+            let a = r.a_ref * scale;
+            let b = r.b_ref * scale;
+            let xi = vx * m.inv_speed - kappa * y - sa0 * (vpsi * m.inv_speed + kappa * r.cos_cant)
+                - cone * rel_y * m.inv_r0;
+            let eta = ((vy - v * psi + r.r0 * vphi) * r.cos_d0 + s * r.sin_d0 * lift_rate) * m.inv_speed;
+            let spin = (vpsi + yaw_rate_track) * r.cos_d0 * m.inv_speed + phi * r.cos_d0 * m.inv_r0
+                - s * r.sin_d0 * m.inv_r0;
+            probs[i] = TangentialProblem(a, b, normal, xi, eta, spin, r.mu, a * r.l1_per_a, a * r.l2_per_a, a * r.l3_per_a);
+        }
+        var forces = creep_forces(probs[0], probs[1], lid);
+        for (var i = 0u; i < 2u; i++) {
+            let s = select(real(-1.0), real(1.0), i == 0u);
+            let sa0 = s * r.a0;
+            let p = probs[i];
+            let normal = p.normal;
+            let f = forces[i];
+            // Contact-frame forces into the track frame.
+            let fy_t = f.fy * r.cos_d0 - s * normal * r.sin_d0;
+            let fz_t = s * f.fy * r.sin_d0 + normal * r.cos_d0;
+            // Flange: a one-sided spring-damper on the wheel–rail relative lateral position.
+            let overlap = s * rel_y - r.flange_gap;
+            let overlap_rate = s * rel_vy;
+            let push = lmax(r.flange_k * overlap + r.flange_c * overlap_rate, zero);
+            let flange = select(zero, -s * push, overlap > zero);
+            let fy_wheel = fy_t + flange;
+            fx_sum += f.fx;
+            fy_sum += fy_wheel;
+            fz_sum += fz_t;
+            mx_sum += sa0 * fz_t + r.r0 * fy_wheel;
+            mz_sum += -sa0 * f.fx + r.cos_d0 * f.mz;
+            out.xi[i] = p.xi;
+            out.eta[i] = p.eta;
+            out.spin[i] = p.spin;
+            out.normal[i] = normal;
+            out.wear[i] = wear_number(f, p.xi, p.eta, p.spin);
+            out.creep[i] = f;
+            out.flange_overlap[i] = overlap;
+            out.flange_force[i] = flange;
+        }
     }
     // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.
     out.sum_y = -fy_sum;

@@ -127,6 +127,43 @@ fn gpu_f64_matches_the_scalar_reference_within_1e9() {
     assert_close("gpu f64 vs scalar f64", &reference, &got, 1e-9, 0.0);
 }
 
+/// Nine profile-geometry candidates (issue 10: the table lookup in the shaders): tangent
+/// and curved track at 20–40 m/s, some on the flange.
+fn profile_batch() -> Vec<Candidate> {
+    let mut p = Params::defaults();
+    p.contact.geometry = Geometry::Profile;
+    p.track.run_in = 20.0;
+    p.track.length = 40.0;
+    let p = Arc::new(p);
+    (0..9usize)
+        .map(|k| {
+            let mut c = Candidate::new(p.clone(), ["P1", "P3", "P5"][k % 3]).unwrap();
+            c.speed = [20.0, 30.0, 40.0][k / 3];
+            c.dampers = [1e5 + 4e4 * k as f64, 1e3 * (k as f64 * 7.0 % 5.0), 1e5];
+            c.seed = 1 + k as u64 % 2;
+            c
+        })
+        .collect()
+}
+
+/// The profile geometry on the GPU: f32 within 1e-3 of the f64 reference, f64 (where the
+/// adapter has it) within 1e-9, as for the constant geometries.
+#[test]
+fn gpu_profile_geometry_matches_the_reference() {
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let cands = profile_batch();
+    let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+    assert!(reference.iter().any(|o| o.flange_contact_fraction > 0.0), "some lane reaches the flange");
+    let got = ev.evaluate(&cands, None).unwrap();
+    assert_close("gpu f32 profile vs scalar f64", &reference, &got, 1e-3, 1.0);
+    drop(ev);
+    if has_f64() {
+        let mut ev = gpu_evaluator(Precision::F64).unwrap();
+        let got = ev.evaluate(&cands, None).unwrap();
+        assert_close("gpu f64 profile vs scalar f64", &reference, &got, 1e-9, 0.0);
+    }
+}
+
 #[test]
 fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
     let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };

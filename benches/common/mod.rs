@@ -7,7 +7,13 @@ use std::sync::Arc;
 /// Candidates on P1..P5 with varied dampers, 5 m of track each plus the 0.3 s filter tail
 /// (≈ 770–1000 steps).
 pub fn candidates(n: usize) -> Vec<Candidate> {
+    candidates_on(n, bogieopt::params::Geometry::Paper)
+}
+
+/// [`candidates`] with contact geometry `geometry`.
+pub fn candidates_on(n: usize, geometry: bogieopt::params::Geometry) -> Vec<Candidate> {
     let mut p = Params::defaults();
+    p.contact.geometry = geometry;
     p.track.run_in = 0.0;
     p.track.length = 5.0;
     let p = Arc::new(p);

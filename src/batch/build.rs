@@ -146,6 +146,18 @@ pub fn check_lockstep(cands: &[Candidate]) -> Result<(), SimError> {
         same("contact.grid_ny", p0.contact.grid_ny.to_string(), p.contact.grid_ny.to_string())?;
         same("contact.bound", format!("{:?}", p0.contact.bound), format!("{:?}", p.contact.bound))?;
         same("safety", format!("{:?}", p0.safety), format!("{:?}", p.safety))?;
+        // One contact table per batch: the profile geometry and its elastic constants.
+        let geometry = |p: &crate::params::Params| {
+            let c = &p.contact;
+            match c.geometry {
+                crate::params::Geometry::Profile => format!("profile (E {}, nu {})", c.youngs_modulus, c.poisson),
+                g => format!("{g:?}").to_lowercase(),
+            }
+        };
+        let (g0, g) = (geometry(p0), geometry(p));
+        if (g0.starts_with("profile") || g.starts_with("profile")) && g0 != g {
+            return Err(SimError::Mismatch { field: "contact.geometry", a: g0, b: g });
+        }
     }
     Ok(())
 }
@@ -198,7 +210,7 @@ pub fn build_batch(cands: &[Candidate], width: usize, cache: &mut TrackCache) ->
             )
         })
         .collect();
-    Ok(Batch::new(
+    let mut batch = Batch::new(
         &lanes,
         TrackTables::from_realisations(tracks.iter().map(|t| &**t)),
         width,
@@ -206,5 +218,9 @@ pub fn build_batch(cands: &[Candidate], width: usize, cache: &mut TrackCache) ->
         sim::record_every(p0),
         sim::grid(p0),
         sim::safety_settings(p0),
-    ))
+    );
+    if p0.contact.geometry == crate::params::Geometry::Profile {
+        batch.profile = Some(sim::setup::profile_table(p0)?);
+    }
+    Ok(batch)
 }

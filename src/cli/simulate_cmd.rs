@@ -27,9 +27,10 @@ pub struct RunOptions {
     /// Vertical profiles of the two rails: independent or alike.
     #[arg(long, value_name = "independent|alike")]
     pub rails: Option<String>,
-    /// Contact geometry: paper (constant r0, δ0) or conicity (r_i = r0 + σλ(y − y_r),
-    /// λ = contact.conicity, default 0.15).
-    #[arg(long, value_name = "paper|conicity")]
+    /// Contact geometry: paper (constant r0, δ0), conicity (r_i = r0 + σλ(y − y_r),
+    /// λ = contact.conicity, default 0.15) or profile (S1002 on UIC60 1:40 contact tables,
+    /// tread and flange contact from the profiles; CPU backends).
+    #[arg(long, value_name = "paper|conicity|profile")]
     pub geometry: Option<String>,
     /// RK4 time step, s.
     #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]

@@ -22,8 +22,9 @@ pub struct MapRunOptions {
     /// Vertical profiles of the two rails: independent or alike.
     #[arg(long, value_name = "independent|alike")]
     pub rails: Option<String>,
-    /// Contact geometry: paper (constant r0, δ0) or conicity (r_i = r0 + σλ(y − y_r)).
-    #[arg(long, value_name = "paper|conicity")]
+    /// Contact geometry: paper (constant r0, δ0), conicity (r_i = r0 + σλ(y − y_r)) or
+    /// profile (S1002 on UIC60 1:40 contact tables, two-point contact; CPU backends).
+    #[arg(long, value_name = "paper|conicity|profile")]
     pub geometry: Option<String>,
     /// RK4 time step, s.
     #[arg(long, value_name = "S", value_parser = super::args::parse_positive)]

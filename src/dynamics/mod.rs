@@ -2,11 +2,13 @@
 //! derivation in docs/model.md): right-hand side and classical RK4, generic over [`Lane`].
 
 pub mod model;
+pub mod profile;
 pub mod rhs;
 pub mod rk4;
 pub mod steady;
 
 pub use model::{ModelLanes, ModelScalars};
+pub use profile::ProfileTable;
 pub use rhs::{rhs, Outputs, TrackSample};
 pub use rk4::{rk4_step, TrackSource};
 

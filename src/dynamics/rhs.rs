@@ -4,6 +4,7 @@
 //! nominal contact point at (0, σ a0, −r0) from the wheelset centre, contact normal on the
 //! wheel n_i = (0, −σ sin δ0, cos δ0), contact lateral axis (0, cos δ0, σ sin δ0).
 
+use super::profile::{q as pq, slot, ProfileTable, PHI0, Z0};
 use super::{ModelLanes, State, PHI, PSI, X, Y, Z};
 use crate::contact::fastsim::{fastsim, wear_number, CreepForces, Grid, TangentialProblem};
 use crate::lane::Lane;
@@ -43,8 +44,16 @@ pub struct Outputs<L: Lane> {
 const SIGMA: [f64; 2] = [1.0, -1.0];
 
 /// Time derivative of `st` at arc position s = V t + x, and the outputs at that state.
+/// `geo`: the `profile` geometry's table (one per batch, so the branch is the same for
+/// every lane); `None` for the paper and conicity geometries.
 #[inline(always)]
-pub fn rhs<L: Lane>(m: &ModelLanes<L>, grid: &Grid, tr: &TrackSample<L>, st: &State<L>) -> (State<L>, Outputs<L>) {
+pub fn rhs<L: Lane>(
+    m: &ModelLanes<L>,
+    grid: &Grid,
+    geo: Option<&ProfileTable>,
+    tr: &TrackSample<L>,
+    st: &State<L>,
+) -> (State<L>, Outputs<L>) {
     let [x, y, z, psi, phi] = st.q;
     let [vx, vy, vz, vpsi, vphi] = st.v;
     let zero = L::zero();
@@ -65,13 +74,181 @@ pub fn rhs<L: Lane>(m: &ModelLanes<L>, grid: &Grid, tr: &TrackSample<L>, st: &St
         sum_y: zero,
         accel: [zero; 3],
     };
-    let mut fx_sum = zero;
-    let mut fy_sum = zero;
-    let mut fz_sum = zero;
-    let mut mx_sum = zero;
-    let mut mz_sum = zero;
     let rel_y = y - tr.y;
     let rel_vy = vy - v * tr.dy;
+    let mut sums = [zero; 5];
+    match geo {
+        Some(t) => profile_wheels(m, grid, t, tr, st, rel_y, rel_vy, &mut sums, &mut out),
+        None => paper_wheels(m, grid, tr, st, rel_y, rel_vy, &mut sums, &mut out),
+    }
+    let [mut fx_sum, mut fy_sum, mut fz_sum, mut mx_sum, mut mz_sum] = sums;
+    // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.
+    out.sum_y = -fy_sum;
+    // Primary suspension between wheelset and the driven bogie frame (two axle boxes).
+    fx_sum -= m.kx2 * x + m.cx2 * vx;
+    fy_sum -= m.ky2 * y + m.cy2 * vy;
+    fz_sum -= m.kz2 * z + m.cz2 * vz;
+    mx_sum -= m.arm2 * (m.kz2 * phi + m.cz2 * vphi);
+    mz_sum -= m.arm2 * (m.kx2 * psi + m.cx2 * vpsi);
+
+    let one = L::splat(1.0);
+    let ky = one - kappa * y;
+    let ax = (fx_sum * m.inv_mass + L::splat(2.0) * kappa * v * vy) / ky;
+    let ay = fy_sum * m.inv_mass + m.gravity * m.sin_cant - kappa * v * v * m.cos_cant;
+    let az = (fz_sum - m.load) * m.inv_mass - m.gravity * m.cos_cant - kappa * v * v * m.sin_cant;
+    let aphi = (mx_sum + m.iyy_omega * (vpsi + yaw_rate_track)) * m.inv_ixx;
+    let apsi = (mz_sum - m.iyy_omega * vphi) * m.inv_izz;
+    out.accel = [ax, ay, az];
+    let mut d = State::zero();
+    d.q = st.v;
+    d.v[X] = ax;
+    d.v[Y] = ay;
+    d.v[Z] = az;
+    d.v[PSI] = apsi;
+    d.v[PHI] = aphi;
+    (d, out)
+}
+
+/// The two wheels in the `profile` geometry (docs/geometry.md, "Kernel"): per wheel a tread
+/// and a flange contact, each with its own rolling radius, contact angle, arm, Hertz
+/// ellipse and FASTSIM flexibilities from the table at u = y − y_r. The penetration of a
+/// contact is the vertical approach of the wheel past the rigid-contact configuration
+/// (z0(u), φ0(u)) less the contact's own gap, along its normal, so two-point contact and
+/// the flange come from the profiles, and the normal forces, tilted by contact angles that
+/// differ between the wheels, give the gravitational stiffness. The flange contact's
+/// FASTSIM runs only when some lane of the batch touches there (a uniform branch; a lane
+/// not touching adds exact zeros either way).
+///
+/// `sums` = [Fx, Fy, Fz, Mx, Mz] on the wheelset, track frame.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn profile_wheels<L: Lane>(
+    m: &ModelLanes<L>,
+    grid: &Grid,
+    t: &ProfileTable,
+    tr: &TrackSample<L>,
+    st: &State<L>,
+    u: L,
+    du: L,
+    sums: &mut [L; 5],
+    out: &mut Outputs<L>,
+) {
+    let [_, y, z, psi, phi] = st.q;
+    let [vx, vy, vz, vpsi, vphi] = st.v;
+    let zero = L::zero();
+    let v = m.speed;
+    let kappa = m.curvature;
+    let yaw_rate_track = kappa * v * m.cos_cant;
+    let at = t.locate(u);
+    let (z0, dz0) = t.sample(&at, Z0);
+    let (phi0, dphi0) = t.sample(&at, PHI0);
+    // Deviation from the rigid-contact configuration, and its rate.
+    let dz = z - z0;
+    let dphi = phi - phi0;
+    let dz_rate = vz - dz0 * du;
+    let dphi_rate = vphi - dphi0 * du;
+    // Static vertical approach of the centred wheelset (z = 0 is static equilibrium).
+    let approach = m.delta_stat / m.cos_d0;
+    let floor = m.n_ref * L::splat(1e-12);
+    for i in 0..2 {
+        let s = L::splat(SIGMA[i]);
+        let mut wear = zero;
+        let mut normal_sum = zero;
+        for region in 0..2 {
+            let f = |quantity| slot(i, region, quantity);
+            let (gap, dgap) = t.sample(&at, f(pq::GAP));
+            let cos = t.value(&at, f(pq::COS));
+            let arm = t.value(&at, f(pq::ARM));
+            let lift = dz + arm * dphi - tr.z[i] + gap;
+            let lift_rate = dz_rate + arm * dphi_rate - v * tr.dz[i] + dgap * du;
+            let pen = (approach - lift) * cos;
+            let in_contact = pen.gt(zero);
+            if region == 1 {
+                out.flange_overlap[i] = s * u - L::splat(t.flange_start);
+                if !L::any(in_contact) {
+                    continue;
+                }
+            }
+            let sin = t.value(&at, f(pq::SIN));
+            let dr = t.value(&at, f(pq::DR));
+            let k_hertz = t.value(&at, f(pq::K));
+            let n_el = k_hertz * pen.max(zero).powf_3_2();
+            let normal = L::select(in_contact, (n_el + m.c_normal * (-lift_rate * cos)).max(zero), zero);
+            let scale = normal.max(floor).cbrt();
+            let a = t.value(&at, f(pq::A1)) * scale;
+            let b = t.value(&at, f(pq::B1)) * scale;
+            let r = m.r0 + dr;
+            // Creepages: the wheel's material velocity at its contact point against the rail's,
+            // in the contact plane (the vertical part is the wheel point's own: on the flange,
+            // where the constraint makes the wheel climb, it carries most of η).
+            let xi = vx * m.inv_speed - kappa * y - arm * (vpsi * m.inv_speed + kappa * m.cos_cant) - dr * m.inv_r0;
+            let vz_point = vz + arm * vphi - v * tr.dz[i];
+            let eta = ((vy - v * psi + r * vphi) * cos + s * sin * vz_point) * m.inv_speed;
+            let spin = (vpsi + yaw_rate_track) * cos * m.inv_speed + phi * cos * m.inv_r0 - s * sin * m.inv_r0;
+            let prob = TangentialProblem {
+                a,
+                b,
+                normal,
+                xi,
+                eta,
+                spin,
+                mu: m.mu,
+                l1: a * t.value(&at, f(pq::L1)),
+                l2: a * t.value(&at, f(pq::L2)),
+                l3: a * t.value(&at, f(pq::L3)),
+            };
+            let c = fastsim(grid, &prob);
+            let c = CreepForces {
+                fx: L::select(in_contact, c.fx, zero),
+                fy: L::select(in_contact, c.fy, zero),
+                mz: L::select(in_contact, c.mz, zero),
+            };
+            let fy_t = c.fy * cos - s * normal * sin;
+            let fz_t = s * c.fy * sin + normal * cos;
+            sums[0] += c.fx;
+            sums[1] += fy_t;
+            sums[2] += fz_t;
+            sums[3] += arm * fz_t + r * fy_t;
+            sums[4] += -arm * c.fx + cos * c.mz;
+            wear += wear_number(&c, xi, eta, spin);
+            normal_sum += normal;
+            if region == 0 {
+                out.xi[i] = xi;
+                out.eta[i] = eta;
+                out.spin[i] = spin;
+                out.creep[i] = c;
+            } else {
+                out.flange_force[i] = fy_t;
+            }
+        }
+        out.normal[i] = normal_sum;
+        out.wear[i] = wear;
+    }
+}
+
+/// The two wheels in the paper and conicity geometries: one contact per wheel at the
+/// nominal point (constant δ0, arm a0; the conicity geometry's rolling radius
+/// r0 + σλ(y − y_r)), and the flange as a one-sided spring-damper.
+///
+/// `sums` = [Fx, Fy, Fz, Mx, Mz] on the wheelset, track frame.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn paper_wheels<L: Lane>(
+    m: &ModelLanes<L>,
+    grid: &Grid,
+    tr: &TrackSample<L>,
+    st: &State<L>,
+    rel_y: L,
+    rel_vy: L,
+    sums: &mut [L; 5],
+    out: &mut Outputs<L>,
+) {
+    let [_, y, z, psi, phi] = st.q;
+    let [vx, vy, vz, vpsi, vphi] = st.v;
+    let zero = L::zero();
+    let v = m.speed;
+    let kappa = m.curvature;
+    let yaw_rate_track = kappa * v * m.cos_cant;
     for i in 0..2 {
         let s = L::splat(SIGMA[i]);
         let sa0 = s * m.a0;
@@ -121,11 +298,11 @@ pub fn rhs<L: Lane>(m: &ModelLanes<L>, grid: &Grid, tr: &TrackSample<L>, st: &St
         let push = (m.flange_k * overlap + m.flange_c * overlap_rate).max(zero);
         let flange = L::select(overlap.gt(zero), -s * push, zero);
         let fy_wheel = fy_t + flange;
-        fx_sum += f.fx;
-        fy_sum += fy_wheel;
-        fz_sum += fz_t;
-        mx_sum += sa0 * fz_t + m.r0 * fy_wheel;
-        mz_sum += -sa0 * f.fx + m.cos_d0 * f.mz;
+        sums[0] += f.fx;
+        sums[1] += fy_wheel;
+        sums[2] += fz_t;
+        sums[3] += sa0 * fz_t + m.r0 * fy_wheel;
+        sums[4] += -sa0 * f.fx + m.cos_d0 * f.mz;
         out.xi[i] = xi;
         out.eta[i] = eta;
         out.spin[i] = spin;
@@ -135,29 +312,4 @@ pub fn rhs<L: Lane>(m: &ModelLanes<L>, grid: &Grid, tr: &TrackSample<L>, st: &St
         out.flange_overlap[i] = overlap;
         out.flange_force[i] = flange;
     }
-    // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.
-    out.sum_y = -fy_sum;
-    // Primary suspension between wheelset and the driven bogie frame (two axle boxes).
-    fx_sum -= m.kx2 * x + m.cx2 * vx;
-    fy_sum -= m.ky2 * y + m.cy2 * vy;
-    fz_sum -= m.kz2 * z + m.cz2 * vz;
-    mx_sum -= m.arm2 * (m.kz2 * phi + m.cz2 * vphi);
-    mz_sum -= m.arm2 * (m.kx2 * psi + m.cx2 * vpsi);
-
-    let one = L::splat(1.0);
-    let ky = one - kappa * y;
-    let ax = (fx_sum * m.inv_mass + L::splat(2.0) * kappa * v * vy) / ky;
-    let ay = fy_sum * m.inv_mass + m.gravity * m.sin_cant - kappa * v * v * m.cos_cant;
-    let az = (fz_sum - m.load) * m.inv_mass - m.gravity * m.cos_cant - kappa * v * v * m.sin_cant;
-    let aphi = (mx_sum + m.iyy_omega * (vpsi + yaw_rate_track)) * m.inv_ixx;
-    let apsi = (mz_sum - m.iyy_omega * vphi) * m.inv_izz;
-    out.accel = [ax, ay, az];
-    let mut d = State::zero();
-    d.q = st.v;
-    d.v[X] = ax;
-    d.v[Y] = ay;
-    d.v[Z] = az;
-    d.v[PSI] = apsi;
-    d.v[PHI] = aphi;
-    (d, out)
 }

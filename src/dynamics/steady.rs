@@ -19,7 +19,7 @@ pub struct SteadyState {
 fn accelerations(m: &ModelLanes<f64>, grid: &Grid, q: &[f64; 5]) -> [f64; 5] {
     let st = State { q: *q, v: [0.0; 5] };
     let tr = TrackSample { z: [0.0; 2], dz: [0.0; 2], y: 0.0, dy: 0.0 };
-    rhs(m, grid, &tr, &st).0.v
+    rhs(m, grid, None, &tr, &st).0.v
 }
 
 /// Newton iteration from q = 0 (damped by step halving), to max |a| < `tol`.

@@ -5,6 +5,7 @@
 //! - [`contact`]: rigid contact of a yawed, rolled wheelset on the track (contact locus).
 //! - [`table`]: the flat uniform-grid [`GeometryTable`] the kernels sample.
 //! - [`conicity`]: equivalent conicity by harmonic linearisation (EN 15302).
+//! - [`kernel`]: the kernel's `ProfileTable` from a geometry table, cached per pair.
 //!
 //! The Manchester benchmark profiles (S1002 wheel, UIC60 rail inclined 1:40) are embedded as
 //! the defaults: see `assets/profiles/README.md` for their source and licence (Apache-2.0,
@@ -12,6 +13,7 @@
 
 pub mod conicity;
 pub mod contact;
+pub mod kernel;
 pub mod plot;
 pub mod simpack;
 pub mod spline;

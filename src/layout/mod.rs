@@ -98,6 +98,9 @@ pub struct Batch {
     pub safety: SafetySettings,
     /// `order[i]`: input index of (sorted) lane i, for i < len.
     pub order: Vec<usize>,
+    /// The `profile` geometry's contact table, shared by every lane (None: paper or
+    /// conicity geometry). One per batch: `crate::batch::build` refuses a mix.
+    pub profile: Option<std::sync::Arc<crate::dynamics::ProfileTable>>,
 }
 
 impl Batch {
@@ -156,6 +159,7 @@ impl Batch {
             grid,
             safety,
             order,
+            profile: None,
         }
     }
 

@@ -89,6 +89,10 @@ pub enum Geometry {
     /// Conical treads: rolling radius r_i = r0 + σ_i λ (y − y_r), which adds
     /// −σ_i λ (y − y_r)/r0 to ξ_i and lifts the wheel by σ_i λ (y − y_r) (roll coupling).
     Conicity,
+    /// Real profiles: S1002 wheels on UIC60 1:40 rails (the embedded Manchester benchmark
+    /// pair), contact tables over y − y_r with two-point (tread and flange) contact; the
+    /// `[flange]` spring is not used (docs/geometry.md).
+    Profile,
 }
 
 impl std::str::FromStr for Geometry {
@@ -97,7 +101,8 @@ impl std::str::FromStr for Geometry {
         match s {
             "paper" => Ok(Geometry::Paper),
             "conicity" => Ok(Geometry::Conicity),
-            _ => Err(format!("unknown geometry `{s}` (allowed: paper, conicity)")),
+            "profile" => Ok(Geometry::Profile),
+            _ => Err(format!("unknown geometry `{s}` (allowed: paper, conicity, profile)")),
         }
     }
 }
@@ -126,7 +131,7 @@ impl Contact {
     /// λ as the kernel uses it: the conicity in the conicity geometry, 0 in the paper's.
     pub fn effective_conicity(&self) -> f64 {
         match self.geometry {
-            Geometry::Paper => 0.0,
+            Geometry::Paper | Geometry::Profile => 0.0,
             Geometry::Conicity => self.conicity,
         }
     }

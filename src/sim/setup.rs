@@ -3,8 +3,8 @@
 
 use crate::contact::fastsim::Flexibility;
 use crate::contact::{hertz, kalker};
-use crate::dynamics::ModelScalars;
-use crate::params::{ParamError, Params, Scenario};
+use crate::dynamics::{ModelScalars, ProfileTable};
+use crate::params::{Geometry, ParamError, Params, Scenario};
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -123,26 +123,89 @@ pub fn static_contact(p: &Params) -> Result<StaticContact, SimError> {
     Ok(StaticContact { n_ref, a_ref: e.a, b_ref: e.b, delta_stat: e.approach, k_hertz, coefficients })
 }
 
+/// The contact constants of the centred wheelset the kernel starts from: the paper's
+/// (r0, a0, δ0, Hertz at the static load) or, in the `profile` geometry, those of the
+/// profile table at y − y_r = 0, with its flange start and climb limit.
+struct CentreContact {
+    r0: f64,
+    a0: f64,
+    delta0: f64,
+    k_hertz: f64,
+    delta_stat: f64,
+    a_ref: f64,
+    b_ref: f64,
+    n_ref: f64,
+    flex: Flexibility,
+    flange_gap: f64,
+    derail_overlap: f64,
+}
+
+fn centre_contact(p: &Params) -> Result<CentreContact, SimError> {
+    let ct = &p.contact;
+    if ct.geometry == Geometry::Profile {
+        use crate::dynamics::profile::{q, slot};
+        let t = profile_table(p)?;
+        let at = |quantity| t.at(slot(0, 0, quantity), 0.0);
+        let delta0 = at(q::SIN).atan2(at(q::COS));
+        let n_ref = p.static_axle_load() / (2.0 * delta0.cos());
+        let k_hertz = at(q::K);
+        let scale = n_ref.cbrt();
+        return Ok(CentreContact {
+            r0: t.r_centre,
+            a0: at(q::ARM),
+            delta0,
+            k_hertz,
+            delta_stat: (n_ref / k_hertz).powf(2.0 / 3.0),
+            a_ref: at(q::A1) * scale,
+            b_ref: at(q::B1) * scale,
+            n_ref,
+            flex: Flexibility { l1_per_a: at(q::L1), l2_per_a: at(q::L2), l3_per_a: at(q::L3) },
+            flange_gap: t.flange_start,
+            derail_overlap: t.climb - t.flange_start,
+        });
+    }
+    let sc = static_contact(p)?;
+    let k = &sc.coefficients;
+    Ok(CentreContact {
+        r0: ct.rolling_radius,
+        a0: ct.half_gauge,
+        delta0: ct.contact_angle,
+        k_hertz: sc.k_hertz,
+        delta_stat: sc.delta_stat,
+        a_ref: sc.a_ref,
+        b_ref: sc.b_ref,
+        n_ref: sc.n_ref,
+        flex: Flexibility::new(k.c11, k.c22, k.c23, ct.shear_modulus(), sc.a_ref / sc.b_ref),
+        flange_gap: p.flange.gap,
+        derail_overlap: p.flange.derail_overlap,
+    })
+}
+
+/// The `profile` geometry's kernel table for `p` (built once per process and pair).
+pub fn profile_table(p: &Params) -> Result<Arc<ProfileTable>, SimError> {
+    crate::geometry::kernel::benchmark_kernel_table(p.contact.youngs_modulus, p.contact.poisson)
+        .map_err(|e| SimError::Contact(format!("profile geometry: {e}")))
+}
+
 /// The kernel constants of candidate `c`.
 pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
     c.validate()?;
     let p = &c.params;
-    let sc = static_contact(p)?;
+    let cc = centre_contact(p)?;
     let ct = &p.contact;
     let w = &p.wheelset;
     // Normal damping: a fraction of critical for one wheel's contact mode, using the
     // linearised Hertz stiffness 1.5 K_H δ^{1/2} and half the wheelset mass.
-    let k_lin = 1.5 * sc.k_hertz * sc.delta_stat.sqrt();
+    let k_lin = 1.5 * cc.k_hertz * cc.delta_stat.sqrt();
     let c_normal = ct.damping_ratio * 2.0 * (k_lin * 0.5 * w.mass).sqrt();
-    let k = &sc.coefficients;
-    let flex = Flexibility::new(k.c11, k.c22, k.c23, ct.shear_modulus(), sc.a_ref / sc.b_ref);
+    let flex = cc.flex;
     let s = &p.suspension;
     let cant = c.scenario.cant_rad();
     Ok(ModelScalars {
         mass: w.mass,
         ixx: w.ixx,
         izz: w.izz,
-        iyy_omega: w.iyy * c.speed / ct.rolling_radius,
+        iyy_omega: w.iyy * c.speed / cc.r0,
         load: w.load,
         gravity: w.gravity,
         kx2: 2.0 * s.kx,
@@ -156,24 +219,24 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         curvature: c.scenario.curvature(),
         cos_cant: cant.cos(),
         sin_cant: cant.sin(),
-        a0: ct.half_gauge,
-        r0: ct.rolling_radius,
-        cos_d0: ct.contact_angle.cos(),
-        sin_d0: ct.contact_angle.sin(),
-        k_hertz: sc.k_hertz,
-        delta_stat: sc.delta_stat,
+        a0: cc.a0,
+        r0: cc.r0,
+        cos_d0: cc.delta0.cos(),
+        sin_d0: cc.delta0.sin(),
+        k_hertz: cc.k_hertz,
+        delta_stat: cc.delta_stat,
         c_normal,
-        a_ref: sc.a_ref,
-        b_ref: sc.b_ref,
-        n_ref: sc.n_ref,
+        a_ref: cc.a_ref,
+        b_ref: cc.b_ref,
+        n_ref: cc.n_ref,
         mu: ct.mu,
         l1_per_a: flex.l1_per_a,
         l2_per_a: flex.l2_per_a,
         l3_per_a: flex.l3_per_a,
         conicity: ct.effective_conicity(),
-        flange_gap: p.flange.gap,
+        flange_gap: cc.flange_gap,
         flange_k: p.flange.stiffness,
         flange_c: p.flange.damping,
-        derail_overlap: p.flange.derail_overlap,
+        derail_overlap: cc.derail_overlap,
     })
 }

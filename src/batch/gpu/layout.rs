@@ -108,6 +108,9 @@ pub struct HostBuffers {
     pub state: Vec<f64>,
     /// Largest `n_end` over the lanes: the number of steps to run.
     pub n_max: u64,
+    /// The profile geometry's buffer (binding 9): [y0, 1/dy, n, flange_start] then the
+    /// table (`crate::dynamics::profile`); None for the other geometries.
+    pub profile: Option<Vec<f64>>,
 }
 
 impl HostBuffers {
@@ -138,6 +141,12 @@ impl HostBuffers {
             consts.push(d.h);
         }
         let n_max = batch.n_end[..len].iter().copied().max().unwrap_or(0);
+        let profile = batch.profile.as_ref().map(|t| {
+            let mut v = vec![t.y0, t.inv_dy, t.n as f64, t.flange_start];
+            debug_assert_eq!(v.len(), super::shaders::PROFILE_HEADER);
+            v.extend_from_slice(&t.fields);
+            v
+        });
         HostBuffers {
             padded,
             len,
@@ -148,13 +157,15 @@ impl HostBuffers {
             tables,
             state,
             n_max,
+            profile,
         }
     }
 
     /// Bytes of device memory for these arrays at `real_bytes` per real, with a record
     /// buffer of `record_blocks` blocks per lane.
     pub fn device_bytes(&self, real_bytes: usize, record_blocks: usize) -> usize {
-        real_bytes * (self.model.len() + self.consts.len() + self.nodes.len() + self.state.len())
+        let profile = self.profile.as_ref().map_or(0, Vec::len);
+        real_bytes * (self.model.len() + self.consts.len() + self.nodes.len() + self.state.len() + profile)
             + 4 * (self.lanes.len() + self.tables.len() + STATUS_ROWS * self.padded)
             + real_bytes * record_blocks * self.padded
     }

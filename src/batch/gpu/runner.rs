@@ -39,7 +39,7 @@ pub struct RunStats {
 }
 
 struct Pipeline {
-    key: (Precision, Mapping, usize, usize, String),
+    key: (Precision, Mapping, usize, usize, String, shaders::GeometryVariant),
     pipeline: wgpu::ComputePipeline,
 }
 
@@ -97,12 +97,17 @@ impl GpuRunner {
 
     fn pipeline(&mut self, p: Precision, batch: &Batch) -> Result<usize, GpuError> {
         let g = &batch.grid;
-        let key = (p, self.mapping, g.nx, g.ny, format!("{:?}", g.bound));
+        let geometry = if batch.profile.is_some() {
+            shaders::GeometryVariant::Profile
+        } else {
+            shaders::GeometryVariant::Constant
+        };
+        let key = (p, self.mapping, g.nx, g.ny, format!("{:?}", g.bound), geometry);
         if let Some(i) = self.pipelines.iter().position(|q| q.key == key) {
             return Ok(i);
         }
         self.ctx.check_precision(p)?;
-        let source = shaders::step_module(p, self.mapping, g);
+        let source = shaders::step_module(p, self.mapping, g, geometry);
         let device = &self.ctx.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -156,9 +161,12 @@ impl GpuRunner {
         let record_read = empty("record read", rb * depth * hb.padded, read);
         let result_read = empty("result read", rb * layout::RESULT_ROWS.len() * hb.padded, read);
         let status_read = empty("status read", 4 * layout::STATUS_ROWS * hb.padded, read);
+        // Binding 9, the profile table, exists only in the profile variant's module.
+        let profile = hb.profile.as_ref().map(|t| init("profile", &reals(t, p)));
         let entries: Vec<wgpu::BindGroupEntry> =
             [&params, &model, &consts, &nodes, &lanes, &tables, &state, &status, &record]
-                .iter()
+                .into_iter()
+                .chain(profile.as_ref())
                 .enumerate()
                 .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
                 .collect();

@@ -1,0 +1,122 @@
+//! From the rigid contact geometry of a profile pair to the kernel's [`ProfileTable`]
+//! (`crate::dynamics::profile`), and the process-wide cache that builds it once per pair.
+
+use super::contact::{GeometryError, GeometryParams, ProfilePair};
+use super::table::{self as gt, GeometryTable};
+use crate::contact::fastsim::Flexibility;
+use crate::contact::kalker::kalker_coefficients;
+use crate::dynamics::profile::{q, slot, ProfileTable, FIELDS, PHI0, Z0};
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Half range (m) and spacing (m) of the kernel table: y − y_r from −12 to +12 mm every
+/// 0.1 mm, the range of issue 10.
+pub const Y_MAX: f64 = 0.012;
+pub const DY: f64 = 1e-4;
+
+/// A gap below this (m) counts as touching when the flange start is located.
+const TOUCH: f64 = 1e-7;
+
+/// The kernel table of `pair` from its geometry table `g` (zero yaw).
+///
+/// Hertz constants of a contact whose curvatures give no ellipse (NaN in `g`) are taken
+/// from the nearest node of the same slot that has one, so the kernel never meets a NaN;
+/// such nodes lie only where the slot's gap is large (it carries no load there).
+pub fn kernel_table(pair: &ProfilePair, g: &GeometryTable) -> Result<ProfileTable, GeometryError> {
+    let n = g.n;
+    let centre = n / 2;
+    let r_centre = g.at(centre, gt::R_LEFT);
+    let (z_c, roll_c) = (g.at(centre, gt::Z), g.at(centre, gt::ROLL));
+    let shear = pair.params.youngs_modulus / (2.0 * (1.0 + pair.params.poisson));
+    let mut fields = vec![0.0; n * FIELDS];
+    for k in 0..n {
+        let u = g.node_y(k);
+        let out = &mut fields[k * FIELDS..(k + 1) * FIELDS];
+        out[Z0] = g.at(k, gt::Z) - z_c;
+        out[PHI0] = g.at(k, gt::ROLL) - roll_c;
+        for wheel in 0..2 {
+            for region in 0..2 {
+                let src = |quantity| g.at(k, gt::slot(wheel, region, quantity));
+                let dst = |quantity| slot(wheel, region, quantity);
+                let delta = src(gt::q::CONTACT_ANGLE);
+                out[dst(q::GAP)] = src(gt::q::GAP);
+                out[dst(q::DR)] = src(gt::q::ROLLING_RADIUS) - r_centre;
+                out[dst(q::COS)] = delta.cos();
+                out[dst(q::SIN)] = delta.sin();
+                out[dst(q::ARM)] = src(gt::q::CONTACT_Y) - u;
+            }
+        }
+    }
+    // Hertz and FASTSIM constants per slot, NaN-free (nearest valid node).
+    for wheel in 0..2 {
+        for region in 0..2 {
+            let a1 = |k: usize| g.at(k, gt::slot(wheel, region, gt::q::HERTZ_A1));
+            let valid: Vec<usize> = (0..n).filter(|&k| a1(k).is_finite() && a1(k) > 0.0).collect();
+            if valid.is_empty() {
+                return Err(GeometryError::Profile(format!(
+                    "no Hertz ellipse anywhere in the {} {} contact",
+                    ["left", "right"][wheel],
+                    ["tread", "flange"][region]
+                )));
+            }
+            for k in 0..n {
+                let j = *valid.iter().min_by_key(|&&j| j.abs_diff(k)).expect("not empty");
+                let at = |quantity| g.at(j, gt::slot(wheel, region, quantity));
+                let (a1, b1, kh) = (at(gt::q::HERTZ_A1), at(gt::q::HERTZ_B1), at(gt::q::HERTZ_K));
+                let c = kalker_coefficients(a1, b1, pair.params.poisson)
+                    .map_err(|e| GeometryError::Profile(format!("Kalker coefficients at node {j}: {e}")))?;
+                let flex = Flexibility::new(c.c11, c.c22, c.c23, shear, a1 / b1);
+                let out = &mut fields[k * FIELDS..(k + 1) * FIELDS];
+                out[slot(wheel, region, q::A1)] = a1;
+                out[slot(wheel, region, q::B1)] = b1;
+                out[slot(wheel, region, q::K)] = kh;
+                out[slot(wheel, region, q::L1)] = flex.l1_per_a;
+                out[slot(wheel, region, q::L2)] = flex.l2_per_a;
+                out[slot(wheel, region, q::L3)] = flex.l3_per_a;
+            }
+        }
+    }
+    // Flange start: the first shift (either side) at which a flange candidate touches.
+    let touching = |k: usize, wheel: usize| g.at(k, gt::slot(wheel, 1, gt::q::GAP)) < TOUCH;
+    let left = (centre..n).find(|&k| touching(k, 0)).map(|k| g.node_y(k));
+    let right = (0..=centre).rev().find(|&k| touching(k, 1)).map(|k| -g.node_y(k));
+    let flange_start = match (left, right) {
+        (Some(l), Some(r)) => l.min(r),
+        _ => return Err(GeometryError::Profile(format!("no flange contact within ±{} mm", Y_MAX * 1e3))),
+    };
+    // Climb: where the left wheel's contact angle is steepest on the flange side.
+    let (kc, angle) =
+        (centre..n)
+            .map(|k| (k, g.at(k, gt::DELTA_LEFT)))
+            .fold((centre, f64::MIN), |b, x| if x.1 > b.1 { x } else { b });
+    Ok(ProfileTable {
+        y0: g.y0,
+        inv_dy: 1.0 / g.dy,
+        n,
+        fields,
+        r_centre,
+        flange_start,
+        climb: g.node_y(kc),
+        flange_angle: angle,
+    })
+}
+
+/// The kernel table of the embedded S1002/UIC60 pair (Manchester benchmark settings)
+/// with Young's modulus `youngs_modulus` (Pa) and Poisson ratio `poisson`, built once per
+/// process and pair (about 0.2 s) and shared.
+pub fn benchmark_kernel_table(youngs_modulus: f64, poisson: f64) -> Result<Arc<ProfileTable>, GeometryError> {
+    type Cache = Mutex<Vec<((u64, u64), Arc<ProfileTable>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let key = (youngs_modulus.to_bits(), poisson.to_bits());
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    // Built under the lock: concurrent first users wait for one build instead of racing.
+    let mut held = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, t)) = held.iter().find(|(k, _)| *k == key) {
+        return Ok(t.clone());
+    }
+    let params = GeometryParams { youngs_modulus, poisson, ..GeometryParams::default() };
+    let pair = ProfilePair::new(&super::default_wheel(), &super::default_rail(), params)?;
+    let g = GeometryTable::build(&pair, Y_MAX, DY, 0.0)?;
+    let t = Arc::new(kernel_table(&pair, &g)?);
+    held.push((key, t.clone()));
+    Ok(t)
+}
