@@ -25,7 +25,7 @@ fn run_ideal(c: &Candidate, initial: State<f64>, run_in: f64, length: f64) -> (V
     let track = TrackRealisation::ideal(run_in + length + 50.0);
     let p = &c.params;
     let dt = p.integration.dt;
-    let mut lane = LaneSetup::new(model, &track, 0, run_in, length, dt, 0.0, sim::safety_limit(p));
+    let mut lane = LaneSetup::new(model, &track, 0, run_in, length, dt, 0.0, sim::safety_limit(p), [0.0; 3]);
     lane.initial = initial;
     let tables = TrackTables::from_realisations([&track]);
     let batch = Batch::new(&[lane], tables, 1, dt, 1, sim::grid(p), sim::safety_settings(p));

@@ -191,6 +191,21 @@ pub fn build_batch(cands: &[Candidate], width: usize, cache: &mut TrackCache) ->
         limits::check_batch(tables, wanted.len(), &runs)?;
     }
     let tracks = cache.get_all(&wanted)?;
+    let profile = match p0.contact.geometry {
+        crate::params::Geometry::Profile => Some(sim::setup::profile_table(p0)?),
+        _ => None,
+    };
+    // The initial disturbance: a lateral shift, on the rigid contact in the profile geometry.
+    let offset = |p: &crate::params::Params| {
+        let y = p.integration.initial_lateral;
+        match &profile {
+            Some(t) if y != 0.0 => {
+                use crate::dynamics::profile::{PHI0, Z0};
+                [y, t.at(Z0, y), t.at(PHI0, y)]
+            }
+            _ => [y, 0.0, 0.0],
+        }
+    };
     let dt = p0.integration.dt;
     let lanes: Vec<LaneSetup> = cands
         .iter()
@@ -207,6 +222,7 @@ pub fn build_batch(cands: &[Candidate], width: usize, cache: &mut TrackCache) ->
                 dt,
                 sim::tail_time(p),
                 sim::safety_limit(p),
+                offset(p),
             )
         })
         .collect();
@@ -219,8 +235,6 @@ pub fn build_batch(cands: &[Candidate], width: usize, cache: &mut TrackCache) ->
         sim::grid(p0),
         sim::safety_settings(p0),
     );
-    if p0.contact.geometry == crate::params::Geometry::Profile {
-        batch.profile = Some(sim::setup::profile_table(p0)?);
-    }
+    batch.profile = profile;
     Ok(batch)
 }

@@ -3,6 +3,7 @@
 pub mod args;
 pub mod batch_cmd;
 pub mod contact_cmd;
+pub mod critical_speed_cmd;
 pub mod geometry_cmd;
 #[cfg(feature = "gpu")]
 pub mod gpu_info_cmd;
@@ -63,6 +64,10 @@ pub enum Command {
     Contact(contact_cmd::ContactArgs),
     /// One rigid wheel-rail contact-geometry evaluation (S1002/UIC60 by default), --table, --plot.
     Geometry(geometry_cmd::GeometryArgs),
+    /// Nonlinear critical speed (hunting) of a laterally disturbed wheelset on ideal track,
+    /// by default on the S1002/UIC60 profiles (m/s).
+    #[command(allow_negative_numbers = true)]
+    CriticalSpeed(critical_speed_cmd::CriticalSpeedArgs),
     /// Full-factorial map over dampers, speed, irregularity, scenario, seed (paper Figure 2 by default).
     Map(map_cmd::MapArgs),
     /// Distributions of Γw, Γc, Γs over N track realisations of one design.
@@ -98,6 +103,7 @@ pub fn main() -> i32 {
             optimize_cmd::run(a)
         }
         Command::Geometry(a) => geometry_cmd::run(a),
+        Command::CriticalSpeed(a) => critical_speed_cmd::run(a),
         Command::Map(a) => map_cmd::run(a),
         Command::Montecarlo(a) => montecarlo_cmd::run(a),
         Command::Merge(a) => merge_cmd::run(a),

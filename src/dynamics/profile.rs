@@ -69,8 +69,8 @@ pub struct ProfileTable {
     pub r_centre: f64,
     /// Shift at which rigid flange contact begins, m (> 0; the same on both sides).
     pub flange_start: f64,
-    /// Shift at which the flange contact angle is steepest, m: beyond it the wheel climbs
-    /// (the kernel's derailment limit).
+    /// The kernel's derailment limit, m: the end of the table (12 mm), where the contact
+    /// has run far up the flange (the wheel has climbed).
     pub climb: f64,
     /// Steepest flange contact angle (rad), for Nadal's limit.
     pub flange_angle: f64,
@@ -82,6 +82,14 @@ pub struct ProfileTable {
 pub struct Located<L: Lane> {
     pub k: [usize; 16],
     pub w: L,
+}
+
+/// Every field of the table at the lanes' shifts ([`ProfileTable::gather`]): `v[f]` the
+/// value, `d[f]` the slope d/du.
+#[derive(Clone, Copy, Debug)]
+pub struct Gathered<L: Lane> {
+    pub v: [L; FIELDS],
+    pub d: [L; FIELDS],
 }
 
 impl ProfileTable {
@@ -117,6 +125,31 @@ impl ProfileTable {
     #[inline(always)]
     pub fn value<L: Lane>(&self, at: &Located<L>, f: usize) -> L {
         self.sample(at, f).0
+    }
+
+    /// Every field and its slope d/du at the located shifts, interpolated per lane in f64
+    /// (`lo + (hi − lo) w`, `(hi − lo) inv_dy`): one loop over lanes and one over fields,
+    /// so the kernel's code stays small in every instantiation, and f64 lanes of any width
+    /// get the bits of [`ProfileTable::sample`].
+    #[inline(always)]
+    pub fn gather<L: Lane>(&self, at: &Located<L>) -> Gathered<L> {
+        let mut v = [[0.0f64; 16]; FIELDS];
+        let mut d = [[0.0f64; 16]; FIELDS];
+        for l in 0..L::WIDTH {
+            let k = at.k[l];
+            let w = at.w.extract(l);
+            let lo = &self.fields[k * FIELDS..(k + 1) * FIELDS];
+            let hi = &self.fields[(k + 1) * FIELDS..(k + 2) * FIELDS];
+            for f in 0..FIELDS {
+                let dd = hi[f] - lo[f];
+                v[f][l] = lo[f] + dd * w;
+                d[f][l] = dd * self.inv_dy;
+            }
+        }
+        Gathered {
+            v: std::array::from_fn(|f| L::from_fn(|l| v[f][l])),
+            d: std::array::from_fn(|f| L::from_fn(|l| d[f][l])),
+        }
     }
 
     /// Field `f` at shift `u` (host side, f64).

@@ -139,9 +139,9 @@ fn profile_wheels<L: Lane>(
     let v = m.speed;
     let kappa = m.curvature;
     let yaw_rate_track = kappa * v * m.cos_cant;
-    let at = t.locate(u);
-    let (z0, dz0) = t.sample(&at, Z0);
-    let (phi0, dphi0) = t.sample(&at, PHI0);
+    let g = t.gather(&t.locate(u));
+    let (z0, dz0) = (g.v[Z0], g.d[Z0]);
+    let (phi0, dphi0) = (g.v[PHI0], g.d[PHI0]);
     // Deviation from the rigid-contact configuration, and its rate.
     let dz = z - z0;
     let dphi = phi - phi0;
@@ -150,72 +150,108 @@ fn profile_wheels<L: Lane>(
     // Static vertical approach of the centred wheelset (z = 0 is static equilibrium).
     let approach = m.delta_stat / m.cos_d0;
     let floor = m.n_ref * L::splat(1e-12);
+    // Contact j = 2·wheel + region. Three phases, so that FASTSIM has one call site (the
+    // kernel is instantiated per lane type and ISA: four inlined copies per RHS would
+    // multiply its code).
+    let mut probs = [TangentialProblem {
+        a: zero,
+        b: zero,
+        normal: zero,
+        xi: zero,
+        eta: zero,
+        spin: zero,
+        mu: m.mu,
+        l1: zero,
+        l2: zero,
+        l3: zero,
+    }; 4];
+    let mut geom = [[zero; 4]; 4]; // cos, sin, arm, r per contact
+    let mut touch = [L::mask_splat(false); 4];
+    let mut solve = [true; 4];
+    for j in 0..4 {
+        let (i, region) = (j / 2, j % 2);
+        let s = L::splat(SIGMA[i]);
+        let f = |quantity| slot(i, region, quantity);
+        let (gap, dgap) = (g.v[f(pq::GAP)], g.d[f(pq::GAP)]);
+        let cos = g.v[f(pq::COS)];
+        let arm = g.v[f(pq::ARM)];
+        let lift = dz + arm * dphi - tr.z[i] + gap;
+        let lift_rate = dz_rate + arm * dphi_rate - v * tr.dz[i] + dgap * du;
+        let pen = (approach - lift) * cos;
+        touch[j] = pen.gt(zero);
+        if region == 1 {
+            out.flange_overlap[i] = s * u - L::splat(t.flange_start);
+            // The flange's FASTSIM only where some lane touches there (a uniform branch).
+            if !L::any(touch[j]) {
+                solve[j] = false;
+                continue;
+            }
+        }
+        let sin = g.v[f(pq::SIN)];
+        let dr = g.v[f(pq::DR)];
+        let k_hertz = g.v[f(pq::K)];
+        let n_el = k_hertz * pen.max(zero).powf_3_2();
+        let normal = L::select(touch[j], (n_el + m.c_normal * (-lift_rate * cos)).max(zero), zero);
+        let scale = normal.max(floor).cbrt();
+        let a = g.v[f(pq::A1)] * scale;
+        let b = g.v[f(pq::B1)] * scale;
+        let r = m.r0 + dr;
+        // Creepages: the wheel's material velocity at its contact point against the rail's,
+        // in the contact plane (the vertical part is the wheel point's own: on the flange,
+        // where the constraint makes the wheel climb, it carries most of η).
+        let xi = vx * m.inv_speed - kappa * y - arm * (vpsi * m.inv_speed + kappa * m.cos_cant) - dr * m.inv_r0;
+        let vz_point = vz + arm * vphi - v * tr.dz[i];
+        let eta = ((vy - v * psi + r * vphi) * cos + s * sin * vz_point) * m.inv_speed;
+        let spin = (vpsi + yaw_rate_track) * cos * m.inv_speed + phi * cos * m.inv_r0 - s * sin * m.inv_r0;
+        probs[j] = TangentialProblem {
+            a,
+            b,
+            normal,
+            xi,
+            eta,
+            spin,
+            mu: m.mu,
+            l1: a * g.v[f(pq::L1)],
+            l2: a * g.v[f(pq::L2)],
+            l3: a * g.v[f(pq::L3)],
+        };
+        geom[j] = [cos, sin, arm, r];
+    }
+    let mut forces = [CreepForces { fx: zero, fy: zero, mz: zero }; 4];
+    for j in 0..4 {
+        if solve[j] {
+            let c = fastsim(grid, &probs[j]);
+            forces[j] = CreepForces {
+                fx: L::select(touch[j], c.fx, zero),
+                fy: L::select(touch[j], c.fy, zero),
+                mz: L::select(touch[j], c.mz, zero),
+            };
+        }
+    }
     for i in 0..2 {
         let s = L::splat(SIGMA[i]);
         let mut wear = zero;
         let mut normal_sum = zero;
         for region in 0..2 {
-            let f = |quantity| slot(i, region, quantity);
-            let (gap, dgap) = t.sample(&at, f(pq::GAP));
-            let cos = t.value(&at, f(pq::COS));
-            let arm = t.value(&at, f(pq::ARM));
-            let lift = dz + arm * dphi - tr.z[i] + gap;
-            let lift_rate = dz_rate + arm * dphi_rate - v * tr.dz[i] + dgap * du;
-            let pen = (approach - lift) * cos;
-            let in_contact = pen.gt(zero);
-            if region == 1 {
-                out.flange_overlap[i] = s * u - L::splat(t.flange_start);
-                if !L::any(in_contact) {
-                    continue;
-                }
+            let j = 2 * i + region;
+            if !solve[j] {
+                continue;
             }
-            let sin = t.value(&at, f(pq::SIN));
-            let dr = t.value(&at, f(pq::DR));
-            let k_hertz = t.value(&at, f(pq::K));
-            let n_el = k_hertz * pen.max(zero).powf_3_2();
-            let normal = L::select(in_contact, (n_el + m.c_normal * (-lift_rate * cos)).max(zero), zero);
-            let scale = normal.max(floor).cbrt();
-            let a = t.value(&at, f(pq::A1)) * scale;
-            let b = t.value(&at, f(pq::B1)) * scale;
-            let r = m.r0 + dr;
-            // Creepages: the wheel's material velocity at its contact point against the rail's,
-            // in the contact plane (the vertical part is the wheel point's own: on the flange,
-            // where the constraint makes the wheel climb, it carries most of η).
-            let xi = vx * m.inv_speed - kappa * y - arm * (vpsi * m.inv_speed + kappa * m.cos_cant) - dr * m.inv_r0;
-            let vz_point = vz + arm * vphi - v * tr.dz[i];
-            let eta = ((vy - v * psi + r * vphi) * cos + s * sin * vz_point) * m.inv_speed;
-            let spin = (vpsi + yaw_rate_track) * cos * m.inv_speed + phi * cos * m.inv_r0 - s * sin * m.inv_r0;
-            let prob = TangentialProblem {
-                a,
-                b,
-                normal,
-                xi,
-                eta,
-                spin,
-                mu: m.mu,
-                l1: a * t.value(&at, f(pq::L1)),
-                l2: a * t.value(&at, f(pq::L2)),
-                l3: a * t.value(&at, f(pq::L3)),
-            };
-            let c = fastsim(grid, &prob);
-            let c = CreepForces {
-                fx: L::select(in_contact, c.fx, zero),
-                fy: L::select(in_contact, c.fy, zero),
-                mz: L::select(in_contact, c.mz, zero),
-            };
-            let fy_t = c.fy * cos - s * normal * sin;
-            let fz_t = s * c.fy * sin + normal * cos;
+            let (c, p) = (forces[j], &probs[j]);
+            let [cos, sin, arm, r] = geom[j];
+            let fy_t = c.fy * cos - s * p.normal * sin;
+            let fz_t = s * c.fy * sin + p.normal * cos;
             sums[0] += c.fx;
             sums[1] += fy_t;
             sums[2] += fz_t;
             sums[3] += arm * fz_t + r * fy_t;
             sums[4] += -arm * c.fx + cos * c.mz;
-            wear += wear_number(&c, xi, eta, spin);
-            normal_sum += normal;
+            wear += wear_number(&c, p.xi, p.eta, p.spin);
+            normal_sum += p.normal;
             if region == 0 {
-                out.xi[i] = xi;
-                out.eta[i] = eta;
-                out.spin[i] = spin;
+                out.xi[i] = p.xi;
+                out.eta[i] = p.eta;
+                out.spin[i] = p.spin;
                 out.creep[i] = c;
             } else {
                 out.flange_force[i] = fy_t;

@@ -83,21 +83,13 @@ pub fn kernel_table(pair: &ProfilePair, g: &GeometryTable) -> Result<ProfileTabl
         (Some(l), Some(r)) => l.min(r),
         _ => return Err(GeometryError::Profile(format!("no flange contact within ±{} mm", Y_MAX * 1e3))),
     };
-    // Climb: where the left wheel's contact angle is steepest on the flange side.
-    let (kc, angle) =
-        (centre..n)
-            .map(|k| (k, g.at(k, gt::DELTA_LEFT)))
-            .fold((centre, f64::MIN), |b, x| if x.1 > b.1 { x } else { b });
-    Ok(ProfileTable {
-        y0: g.y0,
-        inv_dy: 1.0 / g.dy,
-        n,
-        fields,
-        r_centre,
-        flange_start,
-        climb: g.node_y(kc),
-        flange_angle: angle,
-    })
+    // The steepest flange angle (Nadal's limit). On S1002/UIC60 it is where the flange
+    // first touches (1.18 rad at 6.3 mm); beyond it the rigid contact runs up the flange
+    // (0.68 rad at 12 mm) as the wheel climbs. The derailment limit is the end of the table:
+    // a wheel that has climbed that far has left the geometry the kernel knows.
+    let angle = (centre..n).map(|k| g.at(k, gt::DELTA_LEFT)).fold(f64::MIN, f64::max);
+    let climb = g.node_y(n - 1);
+    Ok(ProfileTable { y0: g.y0, inv_dy: 1.0 / g.dy, n, fields, r_centre, flange_start, climb, flange_angle: angle })
 }
 
 /// The kernel table of the embedded S1002/UIC60 pair (Manchester benchmark settings)

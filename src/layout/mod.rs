@@ -33,7 +33,8 @@ pub struct LaneSetup {
 
 impl LaneSetup {
     /// Window from run-in and evaluated length (m) at the lane's speed; the initial state
-    /// at static equilibrium on the rails' actual heights.
+    /// at static equilibrium on the rails' actual heights, displaced by `offset` = (y, z, φ)
+    /// (m, m, rad; zero but for `integration.initial_lateral`).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: ModelScalars,
@@ -44,13 +45,16 @@ impl LaneSetup {
         dt: f64,
         tail: f64,
         safety_limit: f64,
+        offset: [f64; 3],
     ) -> Self {
         let (n0, n1, n_end) = window_steps(model.speed, run_in, length, dt, tail);
         let (zl, _) = track.z[0].eval(0.0);
         let (zr, _) = track.z[1].eval(0.0);
         let mut initial = State::<f64>::zero();
         initial.q[Z] = 0.5 * (zl + zr);
-        initial.q[PHI] = (zl - zr) / (2.0 * model.a0);
+        initial.q[PHI] = (zl - zr) / (2.0 * model.a0) + offset[2];
+        initial.q[crate::dynamics::Y] = offset[0];
+        initial.q[Z] += offset[1];
         LaneSetup { model, track: track_index, n0, n1, n_end, initial, safety_limit }
     }
 }

@@ -211,6 +211,11 @@ pub struct Track {
 pub struct Integration {
     pub dt: f64,
     pub record_interval: f64,
+    /// Lateral displacement of the wheelset at t = 0 (m; 0: centred). The disturbance of
+    /// `bogieopt critical-speed`; in the profile geometry z and φ start on the rigid
+    /// contact at that shift.
+    #[serde(default)]
+    pub initial_lateral: f64,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

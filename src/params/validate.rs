@@ -118,6 +118,7 @@ impl Params {
         let i = &self.integration;
         check("integration.dt", i.dt, 0.0, false, 0.01, true)?;
         check("integration.record_interval", i.record_interval, i.dt, true, 0.02, true)?;
+        check("integration.initial_lateral", i.initial_lateral, -0.012, true, 0.012, true)?;
         let sf = &self.safety;
         positive("safety.cutoff_hz", sf.cutoff_hz)?;
         if sf.filter_order == 0 || !sf.filter_order.is_multiple_of(2) || sf.filter_order > 12 {

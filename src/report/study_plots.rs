@@ -417,6 +417,74 @@ pub fn convergence(points: &[RunningPoint], title: &str, y_desc: &str) -> Result
     render(&Conv(points, title, y_desc))
 }
 
+struct Hunting<'a>(&'a crate::study::critical::Critical, f64, &'a str);
+
+impl Chart for Hunting<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 480)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let pts = &self.0.points;
+        let (v0, v1) = (pts.first().map_or(0.0, |p| p.speed), pts.last().map_or(1.0, |p| p.speed).max(1.0));
+        let top = pts.iter().map(|p| p.max_lateral * 1e3).filter(|v| v.is_finite()).fold(self.1 * 2e3, f64::max);
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.2, (FONT, 17.0))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(65)
+            .build_cartesian_2d(v0..v1, 0.0..top * 1.05)
+            .map_err(pe)?;
+        chart
+            .configure_mesh()
+            .x_desc("speed V (m/s)")
+            .y_desc("largest |y| after settling (mm)")
+            .label_style((FONT, 12.0))
+            .axis_desc_style((FONT, 14.0))
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(230, 230, 230))
+            .draw()
+            .map_err(pe)?;
+        let thr = self.1 * 1e3;
+        chart
+            .draw_series(LineSeries::new([(v0, thr), (v1, thr)], TAB10[7].stroke_width(1)))
+            .map_err(pe)?
+            .label("threshold")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], TAB10[7].stroke_width(1)));
+        for (hunting, colour, label) in
+            [(false, TAB10[0], "returns to the centre"), (true, TAB10[3], "hunts (or derails)")]
+        {
+            chart
+                .draw_series(pts.iter().filter(|p| p.hunting == hunting).map(|p| {
+                    let y = if p.max_lateral.is_finite() { p.max_lateral * 1e3 } else { top };
+                    Circle::new((p.speed, y), 4, colour.filled())
+                }))
+                .map_err(pe)?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 9, y), 4, colour.filled()));
+        }
+        if let Some(v) = self.0.critical_speed {
+            chart
+                .draw_series(LineSeries::new([(v, 0.0), (v, top)], TAB10[3].stroke_width(2)))
+                .map_err(pe)?
+                .label(format!("critical speed {v:.2} m/s"))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], TAB10[3].stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .label_font((FONT, 12.0))
+            .draw()
+            .map_err(pe)?;
+        Ok(())
+    }
+}
+
+/// Largest |y| after settling against speed, the threshold and the critical speed: (PNG, SVG).
+pub fn critical_speed(c: &crate::study::critical::Critical, threshold: f64, title: &str) -> Result<(Vec<u8>, String)> {
+    render(&Hunting(c, threshold, title))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,6 +13,7 @@
 //! candidate, so the same study gives the same bits for any block size and thread count.
 
 pub mod axis;
+pub mod critical;
 pub mod map;
 pub mod merge;
 pub mod montecarlo;

@@ -1,0 +1,225 @@
+//! The nonlinear critical speed (issue 10): the lowest speed at which a wheelset, displaced
+//! laterally at t = 0 on ideal tangent track, keeps hunting instead of returning to the
+//! centre.
+//!
+//! Method: every speed is one constant-speed lane of one lockstep batch, started from the
+//! same lateral disturbance (`integration.initial_lateral`, on the rigid contact in the
+//! profile geometry) and judged by the largest |y| over a window after a settling run: a
+//! decaying motion is stable, one still above `threshold` (or a derailment) is hunting.
+//! A coarse grid brackets the lowest hunting speed, then rounds of interior speeds narrow
+//! the bracket to `tolerance`. GENSYS instead ramps one run's speed down from a hunting
+//! state and reads the speed at which the limit cycle dies; both find the lowest speed
+//! at which a large-amplitude limit cycle exists (the fold of the bifurcation diagram), the
+//! ramp in one run, this method in lockstep lanes (our kernel's speed is a per-lane
+//! constant). See docs/geometry.md.
+
+use super::StudyError;
+use crate::params::{Params, VerticalLevel};
+use crate::sim::{Candidate, Outcome, SimError};
+use std::sync::Arc;
+
+/// What to search.
+#[derive(Clone, Debug)]
+pub struct CriticalSpec {
+    pub scenario: String,
+    /// (Cx, Cy, Cz) per axle box, N s/m (None: the parameter file's).
+    pub dampers: Option<[f64; 3]>,
+    /// Lateral displacement at t = 0, m.
+    pub disturbance: f64,
+    /// Coarse grid: from `v_min` to `v_max` every `step`, m/s.
+    pub v_min: f64,
+    pub v_max: f64,
+    pub step: f64,
+    /// Settling run before the judged window, and the window, m.
+    pub settle: f64,
+    pub window: f64,
+    /// Largest |y| in the window that still counts as returned to the centre, m.
+    pub threshold: f64,
+    /// Width of the final bracket, m/s.
+    pub tolerance: f64,
+}
+
+impl CriticalSpec {
+    /// Defaults for `scenario`: 5 mm disturbance, 10–100 m/s every 2.5 m/s, 500 m to
+    /// settle, 100 m judged, 0.5 mm threshold, 0.25 m/s bracket.
+    pub fn new(scenario: &str) -> CriticalSpec {
+        CriticalSpec {
+            scenario: scenario.into(),
+            dampers: None,
+            disturbance: 0.005,
+            v_min: 10.0,
+            v_max: 100.0,
+            step: 2.5,
+            settle: 500.0,
+            window: 100.0,
+            threshold: 5e-4,
+            tolerance: 0.25,
+        }
+    }
+}
+
+/// One evaluated speed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedPoint {
+    pub speed: f64,
+    /// Largest |y| in the window (m; NaN for a failed lane).
+    pub max_lateral: f64,
+    pub flange_contact_fraction: f64,
+    pub hunting: bool,
+    /// `ok` or the failure (a derailment counts as hunting).
+    pub status: String,
+}
+
+/// The search result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Critical {
+    /// The lowest speed found hunting (None: stable over the whole grid, or already
+    /// hunting at `v_min`: see `stable_below`).
+    pub critical_speed: Option<f64>,
+    /// The highest speed below it found stable.
+    pub stable_below: Option<f64>,
+    /// Every speed evaluated, sorted.
+    pub points: Vec<SpeedPoint>,
+}
+
+fn invalid(flag: &str, value: f64, allowed: &str) -> StudyError {
+    StudyError::Invalid { flag: flag.into(), value: value.to_string(), allowed: allowed.into() }
+}
+
+/// Checks `spec` and returns the parameters of its runs: ideal track, no lateral
+/// irregularity, run-in = settle, length = window, the disturbance at t = 0.
+pub fn run_params(spec: &CriticalSpec, base: &Params) -> Result<Params, StudyError> {
+    let pos =
+        |flag: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(invalid(flag, v, "finite and > 0")) };
+    pos("--v-min", spec.v_min)?;
+    pos("--step", spec.step)?;
+    pos("--window", spec.window)?;
+    pos("--threshold", spec.threshold)?;
+    pos("--tolerance", spec.tolerance)?;
+    if !(spec.v_max.is_finite() && spec.v_max > spec.v_min && spec.v_max <= 150.0) {
+        return Err(invalid("--v-max", spec.v_max, "above --v-min and at most 150 m/s"));
+    }
+    if (spec.v_max - spec.v_min) / spec.step > 1000.0 {
+        return Err(invalid("--step", spec.step, "at most 1000 grid speeds between --v-min and --v-max"));
+    }
+    if !(spec.settle.is_finite() && spec.settle >= 0.0) {
+        return Err(invalid("--settle", spec.settle, "finite and >= 0 m"));
+    }
+    if !(spec.disturbance.is_finite() && spec.disturbance.abs() <= 0.012 && spec.disturbance != 0.0) {
+        return Err(invalid("--disturbance", spec.disturbance, "0 < |value| <= 0.012 m"));
+    }
+    let mut p = base.clone();
+    p.track.vertical = VerticalLevel::Name("ideal".into());
+    p.track.lateral_amplitude = 0.0;
+    p.track.run_in = spec.settle;
+    p.track.length = spec.window;
+    p.integration.initial_lateral = spec.disturbance;
+    p.validate().map_err(SimError::from)?;
+    p.scenario(&spec.scenario).map_err(|_| {
+        let names: Vec<&str> = p.scenario.iter().map(|s| s.name.as_str()).collect();
+        StudyError::Invalid { flag: "--scenario".into(), value: spec.scenario.clone(), allowed: names.join(", ") }
+    })?;
+    Ok(p)
+}
+
+/// Finds the critical speed of `spec` with `eval` (the command's evaluator).
+pub fn critical_speed<E>(spec: &CriticalSpec, base: &Params, eval: &mut E) -> Result<Critical, StudyError>
+where
+    E: FnMut(&[Candidate]) -> Result<Vec<Outcome>, SimError>,
+{
+    let p = Arc::new(run_params(spec, base)?);
+    let template = {
+        let mut c = Candidate::new(p.clone(), &spec.scenario)?;
+        if let Some(d) = spec.dampers {
+            c.dampers = d;
+        }
+        c.validate()?;
+        c
+    };
+    let mut points: Vec<SpeedPoint> = Vec::new();
+    let mut run = |speeds: &[f64], points: &mut Vec<SpeedPoint>| -> Result<(), StudyError> {
+        let cands: Vec<Candidate> = speeds.iter().map(|&v| Candidate { speed: v, ..template.clone() }).collect();
+        for (c, o) in cands.iter().zip(eval(&cands)?) {
+            let ok = o.status.is_ok();
+            points.push(SpeedPoint {
+                speed: c.speed,
+                max_lateral: if ok { o.max_lateral_displacement } else { f64::NAN },
+                flange_contact_fraction: o.flange_contact_fraction,
+                hunting: !ok || o.max_lateral_displacement > spec.threshold,
+                status: o.status.label(),
+            });
+        }
+        points.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+        Ok(())
+    };
+    let n = ((spec.v_max - spec.v_min) / spec.step + 1e-9).floor() as usize;
+    let grid: Vec<f64> = (0..=n).map(|k| spec.v_min + k as f64 * spec.step).collect();
+    run(&grid, &mut points)?;
+    // The bracket: the lowest hunting speed and the speed just below it.
+    let bracket = |points: &[SpeedPoint]| -> (Option<f64>, Option<f64>) {
+        match points.iter().position(|q| q.hunting) {
+            None => (None, points.last().map(|q| q.speed)),
+            Some(0) => (Some(points[0].speed), None),
+            Some(k) => (Some(points[k].speed), Some(points[k - 1].speed)),
+        }
+    };
+    loop {
+        let (hunt, stable) = bracket(&points);
+        let (Some(hi), Some(lo)) = (hunt, stable) else { break };
+        if hi - lo <= spec.tolerance {
+            break;
+        }
+        // Seven interior speeds: the bracket shrinks eightfold per round.
+        let inner: Vec<f64> = (1..8).map(|k| lo + (hi - lo) * k as f64 / 8.0).collect();
+        run(&inner, &mut points)?;
+    }
+    let (critical_speed, stable_below) = bracket(&points);
+    Ok(Critical { critical_speed, stable_below, points })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Status;
+
+    /// A synthetic evaluator that hunts above 47.3 m/s: the search brackets it to the
+    /// tolerance, and every grid speed is evaluated once.
+    #[test]
+    fn bracket_narrows_to_the_tolerance() {
+        let p = Params::defaults();
+        let spec = CriticalSpec::new("P1");
+        let mut calls = 0;
+        let mut eval = |c: &[Candidate]| -> Result<Vec<Outcome>, SimError> {
+            calls += 1;
+            Ok(c.iter()
+                .map(|c| Outcome {
+                    wear: 1.0,
+                    comfort: 1.0,
+                    safety: 1.0,
+                    safety_limit: 1.0,
+                    status: Status::Ok,
+                    max_lateral_displacement: if c.speed > 47.3 { 4e-3 } else { 1e-6 },
+                    flange_contact_fraction: 0.0,
+                    peak_flange_force: 0.0,
+                    steps: 1,
+                })
+                .collect())
+        };
+        let r = critical_speed(&spec, &p, &mut eval).unwrap();
+        let (v, s) = (r.critical_speed.unwrap(), r.stable_below.unwrap());
+        assert!(v > 47.3 && s <= 47.3 && v - s <= spec.tolerance, "{s} .. {v}");
+        assert_eq!(calls, 3, "grid, then two rounds of 8x narrowing (2.5 → 0.31 → 0.04 m/s)");
+        assert_eq!(r.points.len(), 37 + 14);
+    }
+
+    #[test]
+    fn bad_settings_name_the_flag() {
+        let p = Params::defaults();
+        let e = run_params(&CriticalSpec { v_max: 5.0, ..CriticalSpec::new("P1") }, &p).unwrap_err().to_string();
+        assert!(e.contains("--v-max"), "{e}");
+        let e = run_params(&CriticalSpec { disturbance: 0.02, ..CriticalSpec::new("P1") }, &p).unwrap_err().to_string();
+        assert!(e.contains("--disturbance"), "{e}");
+        let e = run_params(&CriticalSpec::new("P9"), &p).unwrap_err().to_string();
+        assert!(e.contains("--scenario P9"), "{e}");
+    }
+}

@@ -1,0 +1,53 @@
+//! The nonlinear critical speed (issue 10): with the real S1002/UIC60 profiles the paper's
+//! soft primary suspension hunts above some speed; with the paper's constant geometry
+//! (no rolling-radius difference) nothing can hunt (SPEC §13).
+
+use bogieopt::batch::{Backend, Evaluator};
+use bogieopt::params::{Geometry, Params};
+use bogieopt::study::critical::{critical_speed, CriticalSpec};
+
+fn search(geometry: Geometry) -> bogieopt::study::critical::Critical {
+    let mut p = Params::defaults();
+    p.contact.geometry = geometry;
+    // A shorter settling run than the command's default keeps the test cheap; 300 m is
+    // still 20 s at 15 m/s and tens of hunting wavelengths at every speed.
+    let spec =
+        CriticalSpec { settle: 300.0, window: 60.0, v_min: 15.0, step: 5.0, tolerance: 1.0, ..CriticalSpec::new("P1") };
+    let mut ev = Evaluator::new(Backend::Simd, Some(2)).unwrap();
+    let mut eval = |c: &[bogieopt::sim::Candidate]| ev.evaluate(c, None);
+    critical_speed(&spec, &p, &mut eval).unwrap()
+}
+
+/// On the S1002/UIC60 profiles the lateral motion left after settling grows with speed
+/// (the creep damping of the wheelset falls as 1/V while the profiles' rolling-radius
+/// difference feeds it), so the search finds a speed at which it crosses the threshold
+/// and brackets it to the tolerance. (No flange-to-flange limit cycle appears up to
+/// 100 m/s with the paper's strongly damped primary suspension: results/profile/.)
+#[test]
+fn profile_geometry_loses_stability_as_speed_rises() {
+    let r = search(Geometry::Profile);
+    let (v, s) = (r.critical_speed.expect("unstable within 15..100 m/s"), r.stable_below.expect("stable at 15 m/s"));
+    assert!(v > 15.0 && v < 100.0 && v - s <= 1.0, "bracket {s} .. {v}");
+    let grid: Vec<_> = r.points.iter().filter(|q| (q.speed - 15.0) % 5.0 == 0.0).collect();
+    assert_eq!(grid.len(), 18);
+    for w in grid.windows(2) {
+        assert!(w[1].max_lateral >= 0.99 * w[0].max_lateral, "{:?} then {:?}", w[0], w[1]);
+    }
+    eprintln!("critical speed {v} m/s, stable at {s} m/s");
+}
+
+/// The conicity geometry (λ = 0.15) hunts on tangent track from about 35–40 m/s (issue 10's
+/// measurement on main: Γw rises from 1.3 N to 8.9 N at 60 m/s).
+#[test]
+fn conicity_geometry_hunts_between_30_and_50_m_s() {
+    let r = search(Geometry::Conicity);
+    let v = r.critical_speed.expect("hunting within 15..100 m/s");
+    assert!(v > 30.0 && v < 50.0, "critical speed {v} m/s");
+}
+
+#[test]
+fn paper_geometry_cannot_hunt() {
+    let r = search(Geometry::Paper);
+    assert_eq!(r.critical_speed, None, "{:?}", r.points);
+    assert!(r.points.iter().all(|q| q.max_lateral < 5e-4));
+}
