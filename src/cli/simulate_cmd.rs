@@ -29,7 +29,7 @@ pub struct RunOptions {
     pub rails: Option<String>,
     /// Contact geometry: paper (constant r0, δ0), conicity (r_i = r0 + σλ(y − y_r),
     /// λ = contact.conicity, default 0.15) or profile (S1002 on UIC60 1:40 contact tables,
-    /// tread and flange contact from the profiles; CPU backends).
+    /// tread and flange contact from the profiles).
     #[arg(long, value_name = "paper|conicity|profile")]
     pub geometry: Option<String>,
     /// RK4 time step, s.

@@ -23,7 +23,7 @@ pub struct MapRunOptions {
     #[arg(long, value_name = "independent|alike")]
     pub rails: Option<String>,
     /// Contact geometry: paper (constant r0, δ0), conicity (r_i = r0 + σλ(y − y_r)) or
-    /// profile (S1002 on UIC60 1:40 contact tables, two-point contact; CPU backends).
+    /// profile (S1002 on UIC60 1:40 contact tables, tread and flange contact).
     #[arg(long, value_name = "paper|conicity|profile")]
     pub geometry: Option<String>,
     /// RK4 time step, s.
