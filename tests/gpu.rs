@@ -10,7 +10,7 @@ use bogieopt::sim::{Candidate, Outcome};
 use std::sync::Arc;
 
 mod common;
-use common::bits;
+use common::{bits, profile_batch};
 
 /// The evaluator every command builds for `--backend gpu --precision P`
 /// (`BOGIEOPT_ADAPTER` picks the adapter), or None (skip) where no adapter exists.
@@ -125,30 +125,6 @@ fn gpu_f64_matches_the_scalar_reference_within_1e9() {
         assert_eq!(a.status, b.status);
     }
     assert_close("gpu f64 vs scalar f64", &reference, &got, 1e-9, 0.0);
-}
-
-/// Nine profile-geometry candidates (issue 10: the table lookup in the shaders): tangent
-/// and curved track at 20–40 m/s; three start on the flange (8 mm initial shift, no
-/// run-in), so the flange contacts carry load inside the window.
-fn profile_batch() -> Vec<Candidate> {
-    let mut p = Params::defaults();
-    p.contact.geometry = Geometry::Profile;
-    p.track.run_in = 20.0;
-    p.track.length = 40.0;
-    let mut on_flange = p.clone();
-    on_flange.track.run_in = 0.0;
-    on_flange.integration.initial_lateral = 0.008;
-    let (p, on_flange) = (Arc::new(p), Arc::new(on_flange));
-    (0..9usize)
-        .map(|k| {
-            let params = if k % 4 == 1 { on_flange.clone() } else { p.clone() };
-            let mut c = Candidate::new(params, ["P1", "P3", "P5"][k % 3]).unwrap();
-            c.speed = [20.0, 30.0, 40.0][k / 3];
-            c.dampers = [1e5 + 4e4 * k as f64, 1e3 * (k as f64 * 7.0 % 5.0), 1e5];
-            c.seed = 1 + k as u64 % 2;
-            c
-        })
-        .collect()
 }
 
 /// The profile geometry on the GPU: f32 within 1e-3 of the f64 reference, f64 (where the

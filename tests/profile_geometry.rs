@@ -158,22 +158,7 @@ fn flange_contact_comes_from_the_profile() {
 /// FASTSIM runs in some chunks and not in others.
 #[test]
 fn profile_geometry_backends_agree() {
-    let mut p = profile_params();
-    p.track.run_in = 20.0;
-    p.track.length = 40.0;
-    let mut on_flange = p.clone();
-    on_flange.track.run_in = 0.0;
-    on_flange.integration.initial_lateral = 0.008;
-    let (p, on_flange) = (Arc::new(p), Arc::new(on_flange));
-    let mut cands = Vec::new();
-    for k in 0..9usize {
-        let params = if k % 4 == 1 { on_flange.clone() } else { p.clone() };
-        let mut c = Candidate::new(params, ["P1", "P3", "P5"][k % 3]).unwrap();
-        c.speed = [20.0, 30.0, 40.0][k / 3];
-        c.dampers = [1e5 + 4e4 * k as f64, 1e3 * (k as f64 * 7.0 % 5.0), 1e5];
-        c.seed = 1 + k as u64 % 2;
-        cands.push(c);
-    }
+    let cands = common::profile_batch();
     let scalar = evaluate(&cands, Backend::Scalar, Some(1), None).unwrap();
     let simd = evaluate(&cands, Backend::Simd, Some(2), None).unwrap();
     let f32s = evaluate(&cands, Backend::SimdF32, Some(2), None).unwrap();

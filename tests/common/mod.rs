@@ -50,3 +50,31 @@ pub fn bits(o: &Outcome) -> [u64; 7] {
         o.steps,
     ]
 }
+
+/// Nine profile-geometry candidates (issue 10): P1, P3, P5 at 20–40 m/s on 40 m of
+/// irregular track after 20 m of run-in, varied dampers and seeds; three (k % 4 == 1)
+/// start on the flange (8 mm initial shift, no run-in), so the flange contacts carry load
+/// inside the window and the flange's FASTSIM runs in some chunks and not in others.
+pub fn profile_batch() -> Vec<bogieopt::sim::Candidate> {
+    use bogieopt::params::{Geometry, Params};
+    use bogieopt::sim::Candidate;
+    use std::sync::Arc;
+    let mut p = Params::defaults();
+    p.contact.geometry = Geometry::Profile;
+    p.track.run_in = 20.0;
+    p.track.length = 40.0;
+    let mut on_flange = p.clone();
+    on_flange.track.run_in = 0.0;
+    on_flange.integration.initial_lateral = 0.008;
+    let (p, on_flange) = (Arc::new(p), Arc::new(on_flange));
+    (0..9usize)
+        .map(|k| {
+            let params = if k % 4 == 1 { on_flange.clone() } else { p.clone() };
+            let mut c = Candidate::new(params, ["P1", "P3", "P5"][k % 3]).unwrap();
+            c.speed = [20.0, 30.0, 40.0][k / 3];
+            c.dampers = [1e5 + 4e4 * k as f64, 1e3 * (k as f64 * 7.0 % 5.0), 1e5];
+            c.seed = 1 + k as u64 % 2;
+            c
+        })
+        .collect()
+}
