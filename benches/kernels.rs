@@ -143,6 +143,17 @@ fn bench_geometry(c: &mut Criterion) {
             }
         }
     }
+    // The table of one profile pair from the files' text: parsing, splines, the rigid
+    // geometry's 241 nodes (two half-sweeps on two threads), the kernel table (target:
+    // under 50 ms).
+    g.bench_function("table_build", |b| {
+        use bogieopt::geometry::{default_rail, default_wheel, kernel, GeometryParams, GeometryTable, ProfilePair};
+        b.iter(|| {
+            let pair = ProfilePair::new(&default_wheel(), &default_rail(), GeometryParams::default()).unwrap();
+            let t = GeometryTable::build(&pair, kernel::Y_MAX, kernel::DY, 0.0).unwrap();
+            kernel::kernel_table(&pair, &t).unwrap()
+        })
+    });
     g.finish();
 }
 

@@ -13,6 +13,20 @@ struct ModelLanes {
     inv_n_ref: real,
 }
 
+// `ModelLanes::at_time`: the speed-dependent constants at time t under the lane's speed
+// ramp (unchanged without one).
+fn model_at_time(m: ModelLanes, t: real) -> ModelLanes {
+    var r = m;
+    if m.raw.speed_ramp != real(0.0) {
+        let tau = lmax(t - m.raw.ramp_start, real(0.0));
+        let v = m.raw.speed + m.raw.speed_ramp * tau;
+        r.raw.speed = v;
+        r.inv_speed = real(1.0) / v;
+        r.raw.iyy_omega = m.raw.iyy_omega * v / m.raw.speed;
+    }
+    return r;
+}
+
 fn from_raw(raw: ModelRaw) -> ModelLanes {
     let one = real(1.0);
     return ModelLanes(

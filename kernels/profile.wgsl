@@ -129,6 +129,8 @@ fn profile_wheels(m: ModelLanes, tr_in: TrackSample, st: State, u: real, du: rea
         let s = select(real(-1.0), real(1.0), i == 0u);
         var wear = zero;
         var normal_sum = zero;
+        var fy_wheel = zero;
+        var fz_wheel = zero;
         for (var region = 0u; region < 2u; region++) {
             let j = 2u * region + i;
             let p = probs[j];
@@ -141,6 +143,8 @@ fn profile_wheels(m: ModelLanes, tr_in: TrackSample, st: State, u: real, du: rea
             sums[0] += f.fx;
             sums[1] += fy_t;
             sums[2] += fz_t;
+            fy_wheel += fy_t;
+            fz_wheel += fz_t;
             sums[3] += c.arm * fz_t + c.r * fy_t;
             sums[4] += -c.arm * f.fx + c.cos * f.mz;
             wear += wear_number(f, p.xi, p.eta, p.spin);
@@ -156,6 +160,7 @@ fn profile_wheels(m: ModelLanes, tr_in: TrackSample, st: State, u: real, du: rea
         }
         out.normal[i] = normal_sum;
         out.wear[i] = wear;
+        out.yq[i] = y_over_q(m, s, fy_wheel, fz_wheel);
     }
     return Wheels(sums, out);
 }

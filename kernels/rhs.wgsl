@@ -25,6 +25,13 @@ struct Outputs {
     flange_force: array<real, 2>,
     sum_y: real,
     accel: array<real, 3>,
+    yq: array<real, 2>,
+}
+
+// `y_over_q` of src/dynamics/rhs.rs: Y towards the track centre over Q, per wheel σ, with Q
+// floored at YQ_FLOOR = 0.1 of the static wheel load.
+fn y_over_q(m: ModelLanes, s: real, fy: real, fz: real) -> real {
+    return -(s * fy) / lmax(fz, m.raw.n_ref * real(0.1));
 }
 
 struct Derivative {
@@ -151,6 +158,7 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
             out.creep[i] = f;
             out.flange_overlap[i] = overlap;
             out.flange_force[i] = flange;
+            out.yq[i] = y_over_q(m, s, fy_wheel, fz_t);
         }
     }
     // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.

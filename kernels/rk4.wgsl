@@ -1,6 +1,6 @@
 // Mirror of src/dynamics/rk4.rs: classical fixed-step RK4 around one call site of `rhs`.
 // The track source of the CPU (`TrackSource::sample(offset, x)`) is `sample_track` at
-// t + offset for this invocation's realisation and speed.
+// t + offset for this invocation's realisation, initial speed and ramp.
 
 struct Step {
     next: State,
@@ -19,7 +19,8 @@ fn rk4_step(m: ModelLanes, st: State, dt: real, sixth: real, realisation: u32, s
         if s != 0u {
             stage = axpy(st, cdt, k_prev);
         }
-        let res = rhs(m, sample_track(realisation, speed, t + cdt, stage.q[0]), stage, lid);
+        let tr = sample_track(realisation, speed, m.raw.speed_ramp, m.raw.ramp_start, t + cdt, stage.q[0]);
+        let res = rhs(m, tr, stage, lid);
         var k = res.d;
         if s == 0u {
             first = res.out;

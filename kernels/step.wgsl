@@ -10,7 +10,8 @@
 //   tables                    (offset, len) per track table, u32
 //   state[S_* * padded + i]   q, v, accumulators, fail value, Kahan terms, ΣY block, real
 //   status[T_* * padded + i]  fail code (`layout::FailCode`: 0 ok, 1..=5 non-finite
-//                             x/y/z/ψ/φ, 6/7 derailed left/right) and fail step, u32
+//                             x/y/z/ψ/φ, 6/7 derailed left/right, 8/9 Nadal left/right)
+//                             and fail step, u32
 //   record[j * padded + i]    ΣY block sums (not yet divided by record_every) of the
 //                             dispatch's record blocks j = 0 .. n_count / record_every
 
@@ -64,6 +65,8 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
         state[S_PEAK_FLANGE * pad + i],
     );
     var sy_block = state[S_SY_BLOCK * pad + i];
+    var max_yq = state[S_MAX_YQ * pad + i];
+    var yq_f = array<real, 2>(state[S_YQ_F * pad + i], state[(S_YQ_F + 1u) * pad + i]);
     var fail_value = state[S_FAIL_VALUE * pad + i];
     var fail_code = status[T_FAIL_CODE * pad + i];
     var fail_step = status[T_FAIL_STEP * pad + i];
@@ -72,20 +75,34 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
         let n = params.n_start + j;
         let running = (n < n_end) & (fail_code == FAIL_OK);
         let t = real(n) * dt;
-        let stepped = rk4_step(m, st, dt, sixth, realisation, speed, t, lid);
+        let ms = model_at_time(m, t);
+        let stepped = rk4_step(ms, st, dt, sixth, realisation, speed, t, lid);
         if running {
             let in_window = (n >= n0) & (n < n1);
             acc = accumulators_add(acc, in_window, stepped.out, st.q[1]);
             sy_block += stepped.out.sum_y;
-            // Failure: the flange overlap beyond the derailment limit (left first), or a
-            // non-finite state. A failed lane keeps its last finite state.
+            // Y/Q through a first-order low-pass of time constant 1 m / V (YQ_FILTER_LENGTH).
+            let alpha = lmin(dt * ms.raw.speed, real(1.0));
+            for (var w = 0u; w < 2u; w++) {
+                yq_f[w] = yq_f[w] + alpha * (stepped.out.yq[w] - yq_f[w]);
+            }
+            if in_window {
+                max_yq = lmax(max_yq, lmax(yq_f[0], yq_f[1]));
+            }
+            // Failure: the flange overlap beyond the derailment limit (left first), Y/Q
+            // beyond Nadal's limit in the window, or a non-finite state. A failed lane keeps
+            // its last finite state.
             let ov0 = stepped.out.flange_overlap[0];
             let ov1 = stepped.out.flange_overlap[1];
             let limit = m.raw.derail_overlap;
+            let nad0 = in_window & (yq_f[0] > m.raw.nadal_limit);
+            let nad1 = in_window & (yq_f[1] > m.raw.nadal_limit);
             let bad_component = first_non_finite(stepped.next);
-            if (ov0 > limit) | (ov1 > limit) | (bad_component != 0u) {
-                fail_code = select(select(bad_component, FAIL_DERAILED_RIGHT, ov1 > limit), FAIL_DERAILED_LEFT, ov0 > limit);
-                fail_value = select(select(real(0.0), ov1, ov1 > limit), ov0, ov0 > limit);
+            if (ov0 > limit) | (ov1 > limit) | nad0 | nad1 | (bad_component != 0u) {
+                let nadal_code = select(select(bad_component, FAIL_NADAL_RIGHT, nad1), FAIL_NADAL_LEFT, nad0);
+                let nadal_value = select(select(real(0.0), yq_f[1], nad1), yq_f[0], nad0);
+                fail_code = select(select(nadal_code, FAIL_DERAILED_RIGHT, ov1 > limit), FAIL_DERAILED_LEFT, ov0 > limit);
+                fail_value = select(select(nadal_value, ov1, ov1 > limit), ov0, ov0 > limit);
                 fail_step = n;
             } else {
                 st = stepped.next;
@@ -114,6 +131,9 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     state[S_FLANGE_STEPS * pad + i] = acc.flange_steps;
     state[S_PEAK_FLANGE * pad + i] = acc.peak_flange;
     state[S_SY_BLOCK * pad + i] = sy_block;
+    state[S_MAX_YQ * pad + i] = max_yq;
+    state[S_YQ_F * pad + i] = yq_f[0];
+    state[(S_YQ_F + 1u) * pad + i] = yq_f[1];
     state[S_FAIL_VALUE * pad + i] = fail_value;
     status[T_FAIL_CODE * pad + i] = fail_code;
     status[T_FAIL_STEP * pad + i] = fail_step;

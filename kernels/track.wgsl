@@ -47,10 +47,16 @@ fn hermite_sample(d: u32, s: real) -> HermiteValue {
     return HermiteValue(value + poison, slope * inside + poison);
 }
 
+// Mirror of `track_distance` in src/sim/run.rs: V0 t + a max(0, t − t_r)² / 2.
+fn track_distance(speed: real, ramp: real, ramp_start: real, t: real) -> real {
+    let tau = lmax(t - ramp_start, real(0.0));
+    return speed * t + real(0.5) * ramp * tau * tau;
+}
+
 // Mirror of `sample_track` in src/sim/run.rs: the track under one lane at time t,
-// s = V t + x, from realisation `r`.
-fn sample_track(r: u32, speed: real, t: real, x: real) -> TrackSample {
-    let s = speed * t + x;
+// s = track_distance(t) + x, from realisation `r`.
+fn sample_track(r: u32, speed: real, ramp: real, ramp_start: real, t: real, x: real) -> TrackSample {
+    let s = track_distance(speed, ramp, ramp_start, t) + x;
     let zl = hermite_sample(TABLES_PER_TRACK * r, s);
     let zr = hermite_sample(TABLES_PER_TRACK * r + 1u, s);
     let y = hermite_sample(TABLES_PER_TRACK * r + 2u, s);

@@ -63,7 +63,17 @@ fn bad_input_exits_2_naming_the_field() {
     std::fs::write(&bad_toml, "[contact\nmu = 0.2\n").unwrap();
     let neg_toml = d.join("neg.toml");
     std::fs::write(&neg_toml, "[flange]\ngap = -1\n").unwrap();
+    let gauge_toml = d.join("gauge.toml");
+    std::fs::write(&gauge_toml, "[profiles]\ngauge = 3.0\n").unwrap();
+    let ramp_toml = d.join("ramp.toml");
+    std::fs::write(&ramp_toml, "[integration]\nspeed_ramp = 0.5\n").unwrap();
+    let wheel_toml = d.join("wheel.toml");
+    std::fs::write(&wheel_toml, "[profiles]\nwheel = \"no/such.prw\"\n").unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["simulate", "--config", gauge_toml.to_str().unwrap()], "profiles.gauge"),
+        (vec!["simulate", "--config", ramp_toml.to_str().unwrap()], "integration.speed_ramp"),
+        (vec!["simulate", "--geometry", "profile", "--config", wheel_toml.to_str().unwrap()], "profiles.wheel"),
+        (vec!["critical-speed", "--ramp", "0"], "--ramp"),
         (vec!["simulate", "--damping", "-1,1e3,1e5"], "CX"),
         (vec!["simulate", "--damping", "1e5,NaN,1e5"], "CY"),
         (vec!["simulate", "--damping", "1e5,1e3,9e5"], "damping.cz"),

@@ -4,7 +4,7 @@
 
 use bogieopt::batch::{Backend, Evaluator};
 use bogieopt::params::{Geometry, Params};
-use bogieopt::study::critical::{critical_speed, CriticalSpec};
+use bogieopt::study::critical::{critical_speed, critical_speed_ramp, Critical, CriticalSpec, RampSpec};
 
 fn search(geometry: Geometry) -> bogieopt::study::critical::Critical {
     let mut p = Params::defaults();
@@ -50,4 +50,43 @@ fn paper_geometry_cannot_hunt() {
     let r = search(Geometry::Paper);
     assert_eq!(r.critical_speed, None, "{:?}", r.points);
     assert!(r.points.iter().all(|q| q.max_lateral < 5e-4));
+}
+
+/// GENSYS's method: scalar runs from the disturbed state at `v_max`, 300 m to settle, then
+/// the speed falls to 25 m/s at `deceleration` and at a half and a quarter of it.
+fn ramp(geometry: Geometry, v_max: f64, deceleration: f64) -> Critical {
+    let mut p = Params::defaults();
+    p.contact.geometry = geometry;
+    let spec = CriticalSpec { settle: 300.0, v_min: 25.0, v_max, ..CriticalSpec::new("P1") };
+    let mut ev = Evaluator::new(Backend::Scalar, Some(1)).unwrap();
+    let mut trace =
+        |c: &bogieopt::sim::Candidate, sink: &mut dyn FnMut(&bogieopt::sim::TraceRow)| ev.trace(c, Some(sink));
+    critical_speed_ramp(&spec, &RampSpec { deceleration, envelope: 50.0 }, &p, &mut trace).unwrap()
+}
+
+/// The conicity geometry (λ = 0.15) hunts from about 35–40 m/s (issue 10's measurement). A
+/// single ramp reads a speed that lags the one at which the hunting dies (the motion takes
+/// time to decay): the readings rise as the ramp slows, and their extrapolation to a ramp
+/// of zero lies above the slowest reading and within 35–45 m/s. (The grid method's 300 m
+/// settling run counts a slowly decaying motion as hunting, so it reads lower: both are
+/// printed.)
+#[test]
+fn conicity_ramp_readings_converge_to_the_critical_speed() {
+    let r = ramp(Geometry::Conicity, 50.0, 0.5);
+    let v: Vec<f64> = r.ramp_readings.iter().map(|(_, v)| v.expect("hunting at 50 m/s")).collect();
+    assert!(v[0] < v[1] && v[1] < v[2], "readings {v:?} rise as the ramp slows");
+    let c = r.critical_speed.unwrap();
+    assert!(c > v[2] && c > 35.0 && c < 45.0, "extrapolated {c} m/s from {v:?}");
+    assert!(r.stable_below.is_some_and(|s| s < v[2]), "{:?}", r.stable_below);
+    let grid = search(Geometry::Conicity).critical_speed.unwrap();
+    eprintln!("conicity: ramp readings {v:?} m/s, extrapolated {c} m/s; grid {grid} m/s");
+}
+
+/// The paper geometry cannot hunt: the disturbance dies while the speed is still held at
+/// v_max, so the ramp finds no critical speed and reports the start speed stable.
+#[test]
+fn paper_geometry_ramp_finds_no_hunting() {
+    let r = ramp(Geometry::Paper, 60.0, 2.0);
+    assert_eq!(r.critical_speed, None, "{:?}", r.points);
+    assert!(r.stable_below.is_some_and(|s| s > 55.0), "{:?}", r.stable_below);
 }

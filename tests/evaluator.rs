@@ -213,3 +213,35 @@ fn settings(scenarios: &[&str]) -> OptimizeSettings {
         ..common::settings(scenarios)
     }
 }
+
+/// A speed ramp (the critical-speed runs) belongs to its lane: SIMD f64 gives the scalar
+/// bits for ramped lanes, constant-speed lanes that share their chunks keep the bits they
+/// have alone, and the ramp changes its own lane's run.
+#[test]
+fn a_speed_ramp_changes_only_its_own_lane() {
+    use bogieopt::batch::evaluate;
+    let p = short_params();
+    let mut r = (*p).clone();
+    r.integration.speed_ramp = -2.0;
+    r.integration.ramp_start = 5.0;
+    let ramped = Arc::new(r);
+    let cand = |k: usize, params: &Arc<Params>| {
+        let mut c = Candidate::new(params.clone(), ["P1", "P3"][k % 2]).unwrap();
+        c.speed = 30.0 + k as f64;
+        c
+    };
+    let mixed: Vec<Candidate> = (0..10).map(|k| cand(k, if k % 2 == 0 { &ramped } else { &p })).collect();
+    let scalar = evaluate(&mixed, Backend::Scalar, Some(1), None).unwrap();
+    let simd = evaluate(&mixed, Backend::Simd, Some(2), None).unwrap();
+    for (i, (a, b)) in scalar.iter().zip(&simd).enumerate() {
+        assert!(a.status.is_ok(), "lane {i}: {}", a.status.label());
+        assert_eq!(bits(a), bits(b), "lane {i}");
+    }
+    let constant: Vec<Candidate> = (0..10).filter(|k| k % 2 == 1).map(|k| cand(k, &p)).collect();
+    let alone = evaluate(&constant, Backend::Simd, Some(2), None).unwrap();
+    for (j, o) in alone.iter().enumerate() {
+        assert_eq!(bits(o), bits(&simd[2 * j + 1]), "constant lane {j}");
+    }
+    let unramped = evaluate(&[cand(0, &p)], Backend::Scalar, Some(1), None).unwrap();
+    assert_ne!(unramped[0].wear, scalar[0].wear, "the ramp changes its lane");
+}

@@ -84,6 +84,10 @@ fn assert_close(what: &str, refs: &[Outcome], got: &[Outcome], tol: f64, abs_saf
         }
         let (x, y) = (a.safety, b.safety);
         assert!(rel(x, y) < tol || (x - y).abs() < abs_safety, "{what} lane {i} safety: {x} vs {y}");
+        // Y/Q comes from the kernel's own accumulator (Γs and the instability rms from the
+        // shift-force records the host reads back).
+        let (q, r) = (a.max_y_over_q, b.max_y_over_q);
+        assert!(rel(q, r) < tol, "{what} lane {i} Y/Q: {q} vs {r}");
         worst = worst.max(rel(a.wear, b.wear)).max(rel(a.comfort, b.comfort)).max(rel(x, y));
     }
     eprintln!("{what}: largest relative difference of Γw, Γc, Γs {worst:.2e} (allowed {tol:.0e})");
@@ -142,6 +146,31 @@ fn gpu_profile_geometry_matches_the_reference() {
         let mut ev = gpu_evaluator(Precision::F64).unwrap();
         let got = ev.evaluate(&cands, None).unwrap();
         assert_close("gpu f64 profile vs scalar f64", &reference, &got, 1e-9, 0.0);
+    }
+}
+
+/// A speed ramp (the critical-speed runs) on the GPU: the same lanes as the mixed batch,
+/// each slowing at 1.5 m/s² after 10 m, within the tolerances of constant-speed lanes.
+#[test]
+fn gpu_speed_ramp_matches_the_reference() {
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let mut cands = mixed_batch();
+    cands.remove(4);
+    for c in &mut cands {
+        let p = Arc::make_mut(&mut c.params);
+        p.integration.speed_ramp = -1.5;
+        p.integration.ramp_start = 10.0;
+    }
+    let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+    let constant = evaluate(&mixed_batch(), Backend::Scalar, Some(2), None).unwrap();
+    assert!(reference[0].wear != constant[0].wear, "the ramp changes the run");
+    let got = ev.evaluate(&cands, None).unwrap();
+    assert_close("gpu f32 ramp vs scalar f64", &reference, &got, 1e-3, 1.0);
+    drop(ev);
+    if has_f64() {
+        let mut ev = gpu_evaluator(Precision::F64).unwrap();
+        let got = ev.evaluate(&cands, None).unwrap();
+        assert_close("gpu f64 ramp vs scalar f64", &reference, &got, 1e-9, 0.0);
     }
 }
 

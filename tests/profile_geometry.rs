@@ -182,3 +182,129 @@ fn profile_and_paper_lanes_do_not_share_a_batch() {
     let e = evaluate(&[a, b], Backend::Simd, Some(1), None).unwrap_err().to_string();
     assert!(e.contains("contact.geometry"), "{e}");
 }
+
+/// Y/Q is the ratio of a wheel's lateral and vertical contact forces. Without friction
+/// (μ → 0) a single contact's force is normal to the profiles, so Y/Q is tan δ of that
+/// contact, from the host's rigid geometry table (not the kernel's), on the tread and on
+/// the flange.
+#[test]
+fn y_over_q_is_the_contact_angle_without_friction() {
+    use bogieopt::geometry::table::{q as gq, slot as gslot};
+    let p = profile_params();
+    let (mut m, t, g) = model(&p, 30.0);
+    m.mu = 1e-12;
+    let pair = bogieopt::geometry::benchmark_pair();
+    let gt = bogieopt::geometry::GeometryTable::build(&pair, 0.012, 1e-4, 0.0).unwrap();
+    let angle = |wheel, region, u| gt.interp(gslot(wheel, region, gq::CONTACT_ANGLE), u);
+    for u in [0.0, 0.003, -0.004] {
+        let (st, _) = balanced(&m, &t, &g, u);
+        let out = accel(&m, &t, &g, &st).1;
+        for wheel in 0..2 {
+            let want = angle(wheel, 0, u).tan();
+            assert!(
+                (out.yq[wheel] / want - 1.0).abs() < 0.02,
+                "u {u} wheel {wheel}: Y/Q {} vs tan δ {want}",
+                out.yq[wheel]
+            );
+        }
+    }
+    // At 8 mm the left wheel rides on its flange alone (the tread has lifted off, gap > 0):
+    // Y/Q is that single contact's tan δ, far above the tread's near the centre.
+    let (st, _) = balanced(&m, &t, &g, 0.008);
+    let out = accel(&m, &t, &g, &st).1;
+    assert!(t.at(slot(0, 0, q::GAP), 0.008) > 1e-6, "the left tread has lifted off at 8 mm");
+    let want = angle(0, 1, 0.008).tan();
+    assert!((out.yq[0] / want - 1.0).abs() < 0.02, "left Y/Q {} vs tan δ_flange {want}", out.yq[0]);
+    assert!(out.yq[0] > 20.0 * angle(0, 0, 0.0).tan(), "left Y/Q {}", out.yq[0]);
+}
+
+/// Nadal's limit is (tan δ − μ)/(1 + μ tan δ) at the steepest flange angle, by hand.
+#[test]
+fn nadal_limit_is_nadals_formula_at_the_flange_angle() {
+    let (_, t, _) = model(&profile_params(), 30.0);
+    let tan = t.flange_angle.tan();
+    for mu in [0.0, 0.3, 0.5] {
+        assert!((t.nadal_limit(mu) - (tan - mu) / (1.0 + mu * tan)).abs() < 1e-12);
+    }
+    assert!(t.nadal_limit(0.3) > 1.0 && t.nadal_limit(0.3) < 1.5, "{}", t.nadal_limit(0.3));
+}
+
+/// The derailment criterion through the step loop: in the P5 curve (R 350 m, 14° cant)
+/// at 20 m/s the wheels runs at a steady Y/Q well below Nadal's limit, and the lane
+/// passes with that Y/Q reported; the same lane judged against a limit below its Y/Q
+/// fails as a derailment risk inside the window (never in the run-in), with the wheel and
+/// the value named, and no objectives.
+#[test]
+fn a_lane_beyond_nadals_limit_fails_as_a_derailment_risk() {
+    use bogieopt::layout::{Batch, LaneSetup, RunBuffers, TrackTables};
+    use bogieopt::sim::run::{chunk_end, finish, run_steps};
+    let p = Arc::new(profile_params());
+    let mut c = Candidate::new(p.clone(), "P5").unwrap();
+    c.speed = 20.0;
+    let (run_in, length) = (40.0, 60.0);
+    let track = bogieopt::track::TrackRealisation::ideal(run_in + length + 50.0);
+    let run = |limit: Option<f64>| {
+        let mut model = sim::model_scalars(&c).unwrap();
+        if let Some(l) = limit {
+            model.nadal_limit = l;
+        }
+        let dt = p.integration.dt;
+        let lane = LaneSetup::new(model, &track, 0, run_in, length, dt, 0.0, sim::safety_limit(&p), [0.0; 3]);
+        let tables = TrackTables::from_realisations([&track]);
+        let mut batch = Batch::new(&[lane], tables, 1, dt, 1, sim::grid(&p), sim::safety_settings(&p));
+        batch.profile = Some(sim::setup::profile_table(&p).unwrap());
+        let mut bufs = RunBuffers::new(&batch);
+        run_steps::<f64>(&batch, 0, &mut bufs.chunks_mut(&batch)[0], 0, chunk_end(&batch, 0), None);
+        finish(&bufs, &batch, 0)
+    };
+    let ok = run(None);
+    assert!(ok.status.is_ok(), "{}", ok.status.label());
+    let limit = ok.nadal_limit.expect("the profile geometry has a Nadal limit");
+    assert!(ok.max_y_over_q > 0.1 && ok.max_y_over_q < limit, "Y/Q {} limit {limit}", ok.max_y_over_q);
+    let low = 0.5 * ok.max_y_over_q;
+    let bad = run(Some(low));
+    let label = bad.status.label();
+    assert!(label.contains("Nadal") && label.contains("Y/Q"), "{label}");
+    match &bad.status {
+        bogieopt::sim::Status::Failed { time, .. } => {
+            assert!(*time >= run_in / c.speed, "failed at {time} s, in the run-in")
+        }
+        s => panic!("{s:?}"),
+    }
+    assert!(bad.wear.is_nan() && bad.safety.is_nan());
+}
+
+/// The profile pair comes from `[profiles]`: the embedded files written out and named
+/// there give the embedded pair's table bit for bit; a gauge 4 mm wider moves the flange
+/// 2 mm further out on each side (the rails move 2 mm apart each, the wheelset is the same;
+/// within two table nodes, 0.2 mm, for the tread contact that moves with them); a
+/// malformed file is an error naming the field and the line.
+#[test]
+fn profiles_come_from_the_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, r) = (dir.path().join("s1002.prw"), dir.path().join("uic60.prr"));
+    std::fs::write(&w, bogieopt::geometry::S1002_PRW).unwrap();
+    std::fs::write(&r, bogieopt::geometry::UIC60_PRR).unwrap();
+    let base = profile_params();
+    let embedded = sim::setup::profile_table(&base).unwrap();
+    let mut files = base.clone();
+    files.profiles.wheel = w.display().to_string();
+    files.profiles.rail = r.display().to_string();
+    assert_eq!(*sim::setup::profile_table(&files).unwrap(), *embedded);
+    let mut wide = base.clone();
+    wide.profiles.gauge += 0.004;
+    wide.validate().unwrap();
+    let shifted = sim::setup::profile_table(&wide).unwrap().flange_start - embedded.flange_start;
+    assert!((shifted - 0.002).abs() <= 2e-4 + 1e-12, "flange start moved {shifted} m");
+    let bad = dir.path().join("bad.prw");
+    let text = bogieopt::geometry::S1002_PRW.replacen("\n", "\nnot a number here\n", 30);
+    std::fs::write(&bad, text).unwrap();
+    let mut broken = base.clone();
+    broken.profiles.wheel = bad.display().to_string();
+    let e = sim::setup::profile_table(&broken).unwrap_err().to_string();
+    assert!(e.contains("profiles.wheel") && e.contains("line"), "{e}");
+    let mut missing = base;
+    missing.profiles.rail = dir.path().join("nope.prr").display().to_string();
+    let e = sim::setup::profile_table(&missing).unwrap_err().to_string();
+    assert!(e.contains("profiles.rail") && e.contains("nope.prr"), "{e}");
+}

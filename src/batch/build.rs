@@ -150,7 +150,7 @@ pub fn check_lockstep(cands: &[Candidate]) -> Result<(), SimError> {
         let geometry = |p: &crate::params::Params| {
             let c = &p.contact;
             match c.geometry {
-                crate::params::Geometry::Profile => format!("profile (E {}, nu {})", c.youngs_modulus, c.poisson),
+                crate::params::Geometry::Profile => format!("profile ({:?})", sim::setup::pair_source(p)),
                 g => format!("{g:?}").to_lowercase(),
             }
         };

@@ -265,6 +265,9 @@ fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> Strin
             o.max_lateral_displacement.to_string(),
             o.flange_contact_fraction.to_string(),
             o.peak_flange_force.to_string(),
+            o.instability_rms.to_string(),
+            o.max_y_over_q.to_string(),
+            o.nadal_limit.unwrap_or(f64::NAN).to_string(),
         ];
         w.write_record(r.iter().map(|f| f.as_str()).chain(res.iter().map(|f| f.as_str()))).expect("in-memory CSV");
     }
@@ -282,7 +285,9 @@ fn results_json(cols: &[String], rows: &[Vec<String>], outs: &[Outcome], backend
             json!({"input": input, "wear": f(o.wear), "comfort": f(o.comfort), "safety": f(o.safety),
                 "safety_limit": o.safety_limit, "status": o.status.label(),
                 "max_lateral_displacement": o.max_lateral_displacement,
-                "flange_contact_fraction": o.flange_contact_fraction, "peak_flange_force": o.peak_flange_force})
+                "flange_contact_fraction": o.flange_contact_fraction, "peak_flange_force": o.peak_flange_force,
+                "instability_rms": f(o.instability_rms), "instability_limit": 0.5 * o.safety_limit,
+                "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit})
         })
         .collect();
     serde_json::to_string_pretty(&json!({"results": results, "backend": backend.name(), "wall_time_s": wall})).unwrap()

@@ -1,6 +1,7 @@
 //! `bogieopt critical-speed`: the nonlinear critical speed of a wheelset disturbed
-//! laterally on ideal track (hunting), by default on the real S1002/UIC60 profiles. The
-//! search is in `study::critical`.
+//! laterally on ideal track (hunting), by default on the real S1002/UIC60 profiles: by
+//! GENSYS's speed ramp (default) or by a bracketed grid of constant-speed lanes. Both are in
+//! `study::critical`.
 
 use super::args::{parse_damping, parse_finite, parse_positive};
 use super::batch_cmd::ExecOptions;
@@ -8,13 +9,36 @@ use super::output::write_atomic;
 use super::study_io::{cli_err, evaluator, write_chart};
 use super::usage;
 use crate::batch::Backend;
-use crate::study::critical::{critical_speed, CriticalSpec};
+use crate::study::critical::{critical_speed, critical_speed_ramp, ramp_candidate, CriticalSpec, RampSpec};
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Runs from the disturbed state at --v-max, held for --settle m, then the speed falls
+    /// to --v-min (GENSYS) at --ramp, --ramp/2 and --ramp/4 m/s²; each reads where |y| last
+    /// exceeds --threshold, and the three readings are extrapolated to a ramp of zero.
+    /// Runs on the scalar reference whatever --backend says.
+    Ramp,
+    /// Every speed a constant-speed lane from the disturbance, judged over --window m
+    /// after --settle m; a coarse grid every --step, then brackets narrowed to --tolerance.
+    Grid,
+}
+
 #[derive(Args, Debug)]
 pub struct CriticalSpeedArgs {
+    /// Search method: ramp (GENSYS's speed ramp, one run) or grid (lockstep lanes at
+    /// constant speeds, bracketed).
+    #[arg(long, value_enum, default_value = "ramp")]
+    pub method: Method,
+    /// Deceleration of the ramp method's fastest ramp, m/s² (it also runs a half and a
+    /// quarter of it, and extrapolates the three readings to a ramp of zero).
+    #[arg(long, value_name = "M_PER_S2", default_value_t = 0.5, value_parser = parse_positive)]
+    pub ramp: f64,
+    /// Track length of one block of the ramp method's envelope (the largest |y| per block), m.
+    #[arg(long, value_name = "M", default_value_t = 50.0, value_parser = parse_positive)]
+    pub envelope: f64,
     /// Operating scenario whose vehicle and curve are used (P1: tangent track).
     #[arg(long, default_value = "P1")]
     pub scenario: String,
@@ -28,25 +52,25 @@ pub struct CriticalSpeedArgs {
     /// Lateral displacement of the wheelset at t = 0, m.
     #[arg(long, value_name = "M", default_value_t = 0.005, value_parser = parse_finite, allow_hyphen_values = true)]
     pub disturbance: f64,
-    /// Lowest speed of the coarse grid, m/s.
+    /// Lowest speed: of the coarse grid, or where the ramp ends, m/s.
     #[arg(long, value_name = "M_PER_S", default_value_t = 10.0, value_parser = parse_positive)]
     pub v_min: f64,
-    /// Highest speed of the coarse grid, m/s.
+    /// Highest speed: of the coarse grid, or where the ramp starts, m/s.
     #[arg(long, value_name = "M_PER_S", default_value_t = 100.0, value_parser = parse_positive)]
     pub v_max: f64,
-    /// Spacing of the coarse grid, m/s.
+    /// Spacing of the coarse grid (grid method), m/s.
     #[arg(long, value_name = "M_PER_S", default_value_t = 2.5, value_parser = parse_positive)]
     pub step: f64,
-    /// Settling run before the judged window, m.
+    /// Settling run: before the judged window (grid), or at --v-max before the ramp, m.
     #[arg(long, value_name = "M", default_value_t = 500.0, value_parser = parse_finite)]
     pub settle: f64,
-    /// Judged window after settling, m.
+    /// Judged window after settling (grid method), m.
     #[arg(long, value_name = "M", default_value_t = 100.0, value_parser = parse_positive)]
     pub window: f64,
-    /// Largest |y| in the window that still counts as returned to the centre, m.
+    /// Largest |y| that still counts as returned to the centre, m.
     #[arg(long, value_name = "M", default_value_t = 5e-4, value_parser = parse_positive)]
     pub threshold: f64,
-    /// Width of the final bracket around the critical speed, m/s.
+    /// Width of the final bracket around the critical speed (grid method), m/s.
     #[arg(long, value_name = "M_PER_S", default_value_t = 0.25, value_parser = parse_positive)]
     pub tolerance: f64,
     /// Parameter file (TOML) overriding the embedded defaults; see `bogieopt defaults`.
@@ -81,15 +105,49 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
         threshold: a.threshold,
         tolerance: a.tolerance,
     };
-    crate::study::critical::run_params(&spec, &base).map_err(cli_err)?;
-    let backend = a.exec.backend(Backend::Simd)?;
+    let ramp = RampSpec { deceleration: a.ramp, envelope: a.envelope };
     let start = std::time::Instant::now();
-    let grid = ((a.v_max - a.v_min) / a.step) as u64 + 1;
-    let (bar, mut eval) = evaluator(&a.exec, backend, grid + 14)?;
-    let r = critical_speed(&spec, &base, &mut eval).map_err(cli_err)?;
-    bar.finish_and_clear();
+    let (r, backend) = match a.method {
+        Method::Grid => {
+            crate::study::critical::run_params(&spec, &base).map_err(cli_err)?;
+            let backend = a.exec.backend(Backend::Simd)?;
+            let grid = ((a.v_max - a.v_min) / a.step) as u64 + 1;
+            let (bar, mut eval) = evaluator(&a.exec, backend, grid + 14)?;
+            let r = critical_speed(&spec, &base, &mut eval).map_err(cli_err)?;
+            bar.finish_and_clear();
+            (r, backend)
+        }
+        Method::Ramp => {
+            // Three ramps (a, a/2, a/4): the bar counts simulated seconds over all three.
+            let mut total = 0.0;
+            for k in 0..3 {
+                let r = RampSpec { deceleration: a.ramp / f64::from(1 << k), ..ramp };
+                let c = ramp_candidate(&spec, &r, &base).map_err(cli_err)?;
+                total += c.steps() as f64 * c.params.integration.dt;
+            }
+            let bar = super::progress::bar(total.ceil() as u64, "s simulated");
+            let every = base.integration.record_interval;
+            let mut ev = crate::batch::Evaluator::new(Backend::Scalar, Some(1))?;
+            let mut trace = |c: &crate::sim::Candidate, sink: &mut dyn FnMut(&crate::sim::TraceRow)| {
+                let mut tick = 0u32;
+                let mut feed = |row: &crate::sim::TraceRow| {
+                    tick = tick.wrapping_add(1);
+                    if tick.is_multiple_of(4096) {
+                        bar.inc((4096.0 * every).round() as u64);
+                    }
+                    sink(row)
+                };
+                ev.trace(c, Some(&mut feed))
+            };
+            let r = critical_speed_ramp(&spec, &ramp, &base, &mut trace).map_err(cli_err)?;
+            bar.finish_and_clear();
+            (r, Backend::Scalar)
+        }
+    };
     let wall = start.elapsed().as_secs_f64();
     if let Some(p) = &a.output {
+        // Grid: one row per speed evaluated. Ramp: one row per envelope block (its mean
+        // speed and largest |y|; the flange fraction is not tracked, NaN).
         let mut s = String::from("speed_m_s,max_lateral_m,flange_contact_fraction,hunting,status\n");
         for q in &r.points {
             s += &format!(
@@ -103,6 +161,15 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
         }
         write_atomic(p, s.as_bytes())?;
     }
+    if !a.json && !r.ramp_readings.is_empty() {
+        for (d, v) in &r.ramp_readings {
+            match v {
+                Some(v) => println!("ramp {d} m/s²: |y| last above the threshold at {v:.2} m/s"),
+                None => println!("ramp {d} m/s²: no hunting after the settling run"),
+            }
+        }
+        println!("extrapolated to a ramp of zero (Aitken's Δ² of the three readings):");
+    }
     if a.json {
         let pts: Vec<_> = r
             .points
@@ -112,11 +179,16 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
                     "flange_contact_fraction": q.flange_contact_fraction, "hunting": q.hunting, "status": q.status})
             })
             .collect();
+        let method = match a.method {
+            Method::Ramp => json!({"name": "ramp", "deceleration": a.ramp, "envelope": a.envelope}),
+            Method::Grid => json!({"name": "grid", "step": a.step, "tolerance": a.tolerance}),
+        };
         let v = json!({"critical_speed": r.critical_speed, "stable_below": r.stable_below,
-            "scenario": a.scenario, "geometry": a.geometry, "disturbance": a.disturbance,
+            "method": method, "ramp_readings": r.ramp_readings.iter().map(|(d, v)| json!({"deceleration": d, "speed": v})).collect::<Vec<_>>(),
+            "v_min": a.v_min, "v_max": a.v_max, "scenario": a.scenario, "geometry": a.geometry, "disturbance": a.disturbance,
             "threshold": a.threshold, "settle": a.settle, "window": a.window, "points": pts,
             "units": {"critical_speed": "m/s", "stable_below": "m/s", "disturbance": "m", "threshold": "m",
-                "settle": "m", "window": "m", "max_lateral": "m"}});
+                "settle": "m", "window": "m", "max_lateral": "m", "deceleration": "m/s^2", "envelope": "m"}});
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         match (r.critical_speed, r.stable_below) {
@@ -126,7 +198,12 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
             (None, None) => println!("no speed evaluated"),
         }
     }
-    eprintln!("{} speeds in {wall:.2} s on backend {}", r.points.len(), backend.name());
+    match a.method {
+        Method::Grid => eprintln!("{} speeds in {wall:.2} s on backend {}", r.points.len(), backend.name()),
+        Method::Ramp => {
+            eprintln!("one ramp run ({} envelope blocks) in {wall:.2} s on the scalar reference", r.points.len())
+        }
+    }
     if let Some(dir) = &a.plots {
         let title =
             format!("Hunting of a wheelset disturbed by {} mm ({}, {})", a.disturbance * 1e3, a.scenario, a.geometry);

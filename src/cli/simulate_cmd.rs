@@ -168,6 +168,10 @@ pub fn outcome_json(c: &Candidate, o: &Outcome, wall: f64) -> serde_json::Value 
         "max_lateral_displacement": o.max_lateral_displacement,
         "flange_contact_fraction": o.flange_contact_fraction,
         "peak_flange_force": o.peak_flange_force,
+        "instability_rms": finite_or_null(o.instability_rms),
+        "instability_limit": 0.5 * o.safety_limit,
+        "max_y_over_q": finite_or_null(o.max_y_over_q),
+        "nadal_limit": o.nadal_limit,
         "steps": o.steps,
         "dt": p.integration.dt,
         "grid": format!("{}x{}", p.contact.grid_nx, p.contact.grid_ny),
@@ -182,7 +186,8 @@ pub fn outcome_json(c: &Candidate, o: &Outcome, wall: f64) -> serde_json::Value 
         "run_in": p.track.run_in,
         "length": p.track.length,
         "wall_time_s": wall,
-        "units": {"wear": "N", "comfort": "m/s^2", "safety": "N", "max_lateral_displacement": "m", "speed": "m/s", "damping": "N s/m", "dt": "s"},
+        "speed_ramp": p.integration.speed_ramp,
+        "units": {"wear": "N", "comfort": "m/s^2", "safety": "N", "instability_rms": "N", "max_y_over_q": "-", "max_lateral_displacement": "m", "speed": "m/s", "speed_ramp": "m/s^2", "damping": "N s/m", "dt": "s"},
     })
 }
 
@@ -212,6 +217,12 @@ fn print_table(c: &Candidate, o: &Outcome, wall: f64) {
     println!("  wear     Γw             {:.4} N", o.wear);
     println!("  comfort  Γc             {:.4} m/s²", o.comfort);
     println!("  safety   Γs             {:.1} N   (limit {:.1} N)", o.safety, o.safety_limit);
+    println!("  instability rms ΣY      {:.1} N   (EN 14363 limit {:.1} N)", o.instability_rms, 0.5 * o.safety_limit);
+    if let Some(limit) = o.nadal_limit {
+        println!("  Y/Q (2 m mean)          {:.3}     (Nadal limit {limit:.3})", o.max_y_over_q);
+    } else {
+        println!("  Y/Q (2 m mean)          {:.3}     (no flange profile: Nadal not assessed)", o.max_y_over_q);
+    }
     println!("  max |y|                 {:.4} mm", o.max_lateral_displacement * 1e3);
     println!(
         "  flange contact          {:.1} % of the window, peak {:.1} N",

@@ -217,6 +217,9 @@ fn aggregate(parts: &[Outcome], wear: f64, comfort: f64, safety: f64) -> Outcome
         max_lateral_displacement: max_of(parts, |o| o.max_lateral_displacement),
         flange_contact_fraction: max_of(parts, |o| o.flange_contact_fraction),
         peak_flange_force: max_of(parts, |o| o.peak_flange_force),
+        instability_rms: max_of(parts, |o| o.instability_rms),
+        max_y_over_q: max_of(parts, |o| o.max_y_over_q),
+        nadal_limit: parts[0].nadal_limit,
         steps: parts.iter().map(|o| o.steps).sum(),
     }
 }

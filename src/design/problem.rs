@@ -49,10 +49,12 @@ impl Thresholds {
             g.push((o.comfort - c) / c);
         }
         g.push((o.safety - self.safety_max) / self.safety_max);
+        // EN 14363's instability criterion shares the limit: rms ΣY ≤ Γs_max / 2.
+        g.push((2.0 * o.instability_rms - self.safety_max) / self.safety_max);
         g
     }
     pub fn count(&self) -> usize {
-        1 + self.wear_max.is_some() as usize + self.comfort_max.is_some() as usize
+        2 + self.wear_max.is_some() as usize + self.comfort_max.is_some() as usize
     }
     pub fn satisfied(&self, o: &Outcome) -> bool {
         o.status.is_ok() && self.constraints(o).iter().all(|g| *g <= 0.0)

@@ -119,6 +119,13 @@ model_fields!(
     flange_k,
     flange_c,
     derail_overlap,
+    /// Speed ramp (issue 10, GENSYS-style critical speed): dV/dt (m/s², 0 for a constant
+    /// speed) from time `ramp_start` (s) on: V(t) = V0 + a max(0, t − t_r).
+    speed_ramp,
+    ramp_start,
+    /// Nadal's Y/Q limit at the flange angle (a very large number where the geometry has
+    /// no flange profile: paper and conicity).
+    nadal_limit,
 );
 
 /// Number of f64 fields per candidate in the SoA buffer.
@@ -157,6 +164,23 @@ impl<L: Lane> ModelLanes<L> {
             inv_n_ref: one / raw.n_ref,
             raw,
         }
+    }
+
+    /// These constants at time t (s) under the lanes' speed ramps: the speed
+    /// V0 + a max(0, t − t_r), its reciprocal and the spin momentum Iyy V / r0. Lanes
+    /// without a ramp keep theirs bit for bit.
+    #[inline(always)]
+    pub fn at_time(&self, t: f64) -> Self {
+        let zero = L::zero();
+        let raw = &self.raw;
+        let ramped = L::or(raw.speed_ramp.lt(zero), raw.speed_ramp.gt(zero));
+        let tau = (L::splat(t) - raw.ramp_start).max(zero);
+        let v = raw.speed + raw.speed_ramp * tau;
+        let mut m = *self;
+        m.raw.speed = L::select(ramped, v, raw.speed);
+        m.inv_speed = L::select(ramped, L::splat(1.0) / v, self.inv_speed);
+        m.raw.iyy_omega = L::select(ramped, raw.iyy_omega * v / raw.speed, raw.iyy_omega);
+        m
     }
 
     /// Lanes [base, base + WIDTH) of a SoA buffer.

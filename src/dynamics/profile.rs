@@ -84,14 +84,6 @@ pub struct Located<L: Lane> {
     pub w: L,
 }
 
-/// Every field of the table at the lanes' shifts ([`ProfileTable::gather`]): `v[f]` the
-/// value, `d[f]` the slope d/du.
-#[derive(Clone, Copy, Debug)]
-pub struct Gathered<L: Lane> {
-    pub v: [L; FIELDS],
-    pub d: [L; FIELDS],
-}
-
 impl ProfileTable {
     /// Node and weight for shift `u` per lane: `x = clamp((u − y0) inv_dy, 0, n − 1)`,
     /// `k = min(floor x, n − 2)`, `w = x − k` (computed per lane in f64; a NaN shift
@@ -125,31 +117,6 @@ impl ProfileTable {
     #[inline(always)]
     pub fn value<L: Lane>(&self, at: &Located<L>, f: usize) -> L {
         self.sample(at, f).0
-    }
-
-    /// Every field and its slope d/du at the located shifts, interpolated per lane in f64
-    /// (`lo + (hi − lo) w`, `(hi − lo) inv_dy`): one loop over lanes and one over fields,
-    /// so the kernel's code stays small in every instantiation, and f64 lanes of any width
-    /// get the bits of [`ProfileTable::sample`].
-    #[inline(always)]
-    pub fn gather<L: Lane>(&self, at: &Located<L>) -> Gathered<L> {
-        let mut v = [[0.0f64; 16]; FIELDS];
-        let mut d = [[0.0f64; 16]; FIELDS];
-        for l in 0..L::WIDTH {
-            let k = at.k[l];
-            let w = at.w.extract(l);
-            let lo = &self.fields[k * FIELDS..(k + 1) * FIELDS];
-            let hi = &self.fields[(k + 1) * FIELDS..(k + 2) * FIELDS];
-            for f in 0..FIELDS {
-                let dd = hi[f] - lo[f];
-                v[f][l] = lo[f] + dd * w;
-                d[f][l] = dd * self.inv_dy;
-            }
-        }
-        Gathered {
-            v: std::array::from_fn(|f| L::from_fn(|l| v[f][l])),
-            d: std::array::from_fn(|f| L::from_fn(|l| d[f][l])),
-        }
     }
 
     /// Field `f` at shift `u` (host side, f64).

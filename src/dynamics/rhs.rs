@@ -39,6 +39,20 @@ pub struct Outputs<L: Lane> {
     pub sum_y: L,
     /// Accelerations (ẍ, ÿ, z̈) in the track frame, m/s².
     pub accel: [L; 3],
+    /// Y/Q per wheel (–): the track-frame lateral force of the rail on the wheel towards
+    /// the track centre (the direction in which that wheel's flange climbs) over the
+    /// vertical force, the latter floored at [`YQ_FLOOR`] of the static wheel load.
+    pub yq: [L; 2],
+}
+
+/// Floor of Q in Y/Q, as a fraction of the static normal load per wheel: below it a wheel
+/// is nearly unloaded and its Y/Q says nothing about climbing.
+pub const YQ_FLOOR: f64 = 0.1;
+
+/// Y/Q of wheel σ from its track-frame lateral and vertical forces on the wheelset.
+#[inline(always)]
+fn y_over_q<L: Lane>(m: &ModelLanes<L>, s: L, fy: L, fz: L) -> L {
+    -(s * fy) / fz.max(m.n_ref * L::splat(YQ_FLOOR))
 }
 
 const SIGMA: [f64; 2] = [1.0, -1.0];
@@ -73,6 +87,7 @@ pub fn rhs<L: Lane>(
         flange_force: [zero; 2],
         sum_y: zero,
         accel: [zero; 3],
+        yq: [zero; 2],
     };
     let rel_y = y - tr.y;
     let rel_vy = vy - v * tr.dy;
@@ -139,9 +154,11 @@ fn profile_wheels<L: Lane>(
     let v = m.speed;
     let kappa = m.curvature;
     let yaw_rate_track = kappa * v * m.cos_cant;
-    let g = t.gather(&t.locate(u));
-    let (z0, dz0) = (g.v[Z0], g.d[Z0]);
-    let (phi0, dphi0) = (g.v[PHI0], g.d[PHI0]);
+    // Fields are sampled where they are used, so a flange slot that no lane touches costs
+    // three lookups (gap, angle, arm), not eleven.
+    let at = t.locate(u);
+    let (z0, dz0) = t.sample(&at, Z0);
+    let (phi0, dphi0) = t.sample(&at, PHI0);
     // Deviation from the rigid-contact configuration, and its rate.
     let dz = z - z0;
     let dphi = phi - phi0;
@@ -172,9 +189,9 @@ fn profile_wheels<L: Lane>(
         let (i, region) = (j / 2, j % 2);
         let s = L::splat(SIGMA[i]);
         let f = |quantity| slot(i, region, quantity);
-        let (gap, dgap) = (g.v[f(pq::GAP)], g.d[f(pq::GAP)]);
-        let cos = g.v[f(pq::COS)];
-        let arm = g.v[f(pq::ARM)];
+        let (gap, dgap) = t.sample(&at, f(pq::GAP));
+        let cos = t.value(&at, f(pq::COS));
+        let arm = t.value(&at, f(pq::ARM));
         let lift = dz + arm * dphi - tr.z[i] + gap;
         let lift_rate = dz_rate + arm * dphi_rate - v * tr.dz[i] + dgap * du;
         let pen = (approach - lift) * cos;
@@ -187,14 +204,14 @@ fn profile_wheels<L: Lane>(
                 continue;
             }
         }
-        let sin = g.v[f(pq::SIN)];
-        let dr = g.v[f(pq::DR)];
-        let k_hertz = g.v[f(pq::K)];
+        let sin = t.value(&at, f(pq::SIN));
+        let dr = t.value(&at, f(pq::DR));
+        let k_hertz = t.value(&at, f(pq::K));
         let n_el = k_hertz * pen.max(zero).powf_3_2();
         let normal = L::select(touch[j], (n_el + m.c_normal * (-lift_rate * cos)).max(zero), zero);
         let scale = normal.max(floor).cbrt();
-        let a = g.v[f(pq::A1)] * scale;
-        let b = g.v[f(pq::B1)] * scale;
+        let a = t.value(&at, f(pq::A1)) * scale;
+        let b = t.value(&at, f(pq::B1)) * scale;
         let r = m.r0 + dr;
         // Creepages: the wheel's material velocity at its contact point against the rail's,
         // in the contact plane (the vertical part is the wheel point's own: on the flange,
@@ -211,9 +228,9 @@ fn profile_wheels<L: Lane>(
             eta,
             spin,
             mu: m.mu,
-            l1: a * g.v[f(pq::L1)],
-            l2: a * g.v[f(pq::L2)],
-            l3: a * g.v[f(pq::L3)],
+            l1: a * t.value(&at, f(pq::L1)),
+            l2: a * t.value(&at, f(pq::L2)),
+            l3: a * t.value(&at, f(pq::L3)),
         };
         geom[j] = [cos, sin, arm, r];
     }
@@ -232,6 +249,7 @@ fn profile_wheels<L: Lane>(
         let s = L::splat(SIGMA[i]);
         let mut wear = zero;
         let mut normal_sum = zero;
+        let (mut fy_wheel, mut fz_wheel) = (zero, zero);
         for region in 0..2 {
             let j = 2 * i + region;
             if !solve[j] {
@@ -244,6 +262,8 @@ fn profile_wheels<L: Lane>(
             sums[0] += c.fx;
             sums[1] += fy_t;
             sums[2] += fz_t;
+            fy_wheel += fy_t;
+            fz_wheel += fz_t;
             sums[3] += arm * fz_t + r * fy_t;
             sums[4] += -arm * c.fx + cos * c.mz;
             wear += wear_number(&c, p.xi, p.eta, p.spin);
@@ -259,6 +279,7 @@ fn profile_wheels<L: Lane>(
         }
         out.normal[i] = normal_sum;
         out.wear[i] = wear;
+        out.yq[i] = y_over_q(m, s, fy_wheel, fz_wheel);
     }
 }
 
@@ -347,5 +368,6 @@ fn paper_wheels<L: Lane>(
         out.creep[i] = f;
         out.flange_overlap[i] = overlap;
         out.flange_force[i] = flange;
+        out.yq[i] = y_over_q(m, s, fy_wheel, fz_t);
     }
 }

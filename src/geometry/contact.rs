@@ -89,6 +89,9 @@ pub enum GeometryError {
     Param { field: &'static str, value: f64, allowed: String },
     #[error("{0}")]
     Profile(String),
+    /// A profile file named by a parameter that cannot be read or parsed.
+    #[error("{field}: {path}: {message}")]
+    File { field: &'static str, path: String, message: String },
     #[error("no rigid contact found at y = {y} m, yaw = {yaw} rad: {why}")]
     NoContact { y: f64, yaw: f64, why: String },
 }

@@ -92,23 +92,79 @@ pub fn kernel_table(pair: &ProfilePair, g: &GeometryTable) -> Result<ProfileTabl
     Ok(ProfileTable { y0: g.y0, inv_dy: 1.0 / g.dy, n, fields, r_centre, flange_start, climb, flange_angle: angle })
 }
 
+/// Where a kernel table's profile pair comes from: files (None: the embedded S1002 or
+/// UIC60 1:40) and the mounting and elastic constants.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairSource {
+    pub wheel: Option<std::path::PathBuf>,
+    pub rail: Option<std::path::PathBuf>,
+    pub gauge: f64,
+    pub flange_back_spacing: f64,
+    pub rail_incline: f64,
+    pub youngs_modulus: f64,
+    pub poisson: f64,
+}
+
+impl PairSource {
+    /// The embedded pair at the Manchester benchmark settings.
+    pub fn benchmark(youngs_modulus: f64, poisson: f64) -> PairSource {
+        let g = GeometryParams::default();
+        PairSource {
+            wheel: None,
+            rail: None,
+            gauge: g.gauge,
+            flange_back_spacing: g.flange_back_spacing,
+            rail_incline: g.rail_incline,
+            youngs_modulus,
+            poisson,
+        }
+    }
+
+    fn profile(path: &Option<std::path::PathBuf>, kind: super::ProfileKind) -> Result<super::Profile, GeometryError> {
+        let field = if kind == super::ProfileKind::Wheel { "profiles.wheel" } else { "profiles.rail" };
+        match path {
+            None if kind == super::ProfileKind::Wheel => Ok(super::default_wheel()),
+            None => Ok(super::default_rail()),
+            Some(p) => {
+                let name = p.display().to_string();
+                let file = |message: String| GeometryError::File { field, path: name.clone(), message };
+                let text = std::fs::read_to_string(p).map_err(|e| file(format!("cannot read it: {e}")))?;
+                super::parse_simpack(&text, &name, Some(kind)).map_err(|e| file(e.to_string()))
+            }
+        }
+    }
+}
+
 /// The kernel table of the embedded S1002/UIC60 pair (Manchester benchmark settings)
-/// with Young's modulus `youngs_modulus` (Pa) and Poisson ratio `poisson`, built once per
-/// process and pair (about 0.2 s) and shared.
+/// with Young's modulus `youngs_modulus` (Pa) and Poisson ratio `poisson`.
 pub fn benchmark_kernel_table(youngs_modulus: f64, poisson: f64) -> Result<Arc<ProfileTable>, GeometryError> {
-    type Cache = Mutex<Vec<((u64, u64), Arc<ProfileTable>)>>;
+    pair_kernel_table(&PairSource::benchmark(youngs_modulus, poisson))
+}
+
+/// The kernel table of `src`, built once per process and source (files are read once:
+/// the cache is keyed by their paths) and shared.
+pub fn pair_kernel_table(src: &PairSource) -> Result<Arc<ProfileTable>, GeometryError> {
+    type Cache = Mutex<Vec<(PairSource, Arc<ProfileTable>)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
-    let key = (youngs_modulus.to_bits(), poisson.to_bits());
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     // Built under the lock: concurrent first users wait for one build instead of racing.
     let mut held = cache.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, t)) = held.iter().find(|(k, _)| *k == key) {
+    if let Some((_, t)) = held.iter().find(|(k, _)| k == src) {
         return Ok(t.clone());
     }
-    let params = GeometryParams { youngs_modulus, poisson, ..GeometryParams::default() };
-    let pair = ProfilePair::new(&super::default_wheel(), &super::default_rail(), params)?;
+    let params = GeometryParams {
+        youngs_modulus: src.youngs_modulus,
+        poisson: src.poisson,
+        gauge: src.gauge,
+        flange_back_spacing: src.flange_back_spacing,
+        rail_incline: src.rail_incline,
+        ..GeometryParams::default()
+    };
+    let wheel = PairSource::profile(&src.wheel, super::ProfileKind::Wheel)?;
+    let rail = PairSource::profile(&src.rail, super::ProfileKind::Rail)?;
+    let pair = ProfilePair::new(&wheel, &rail, params)?;
     let g = GeometryTable::build(&pair, Y_MAX, DY, 0.0)?;
     let t = Arc::new(kernel_table(&pair, &g)?);
-    held.push((key, t.clone()));
+    held.push((src.clone(), t.clone()));
     Ok(t)
 }

@@ -132,15 +132,28 @@ impl GeometryTable {
         let mut fields = vec![0.0; n * N_FIELDS];
         let centre = pair.solve(0.0, yaw, 0.0)?;
         write_node(pair, &centre, &mut fields[half * N_FIELDS..(half + 1) * N_FIELDS]);
-        for dir in [1i64, -1] {
+        // The two half-sweeps are independent: run them on two threads. Node j of a sweep
+        // lies j·dy from the centre, written into its own slice of the table.
+        let sweep = |dir: i64, out: &mut [f64]| -> Result<(), GeometryError> {
             let mut guess = centre.roll;
-            for j in 1..=half {
-                let k = (half as i64 + dir * j as i64) as usize;
-                let y = y0 + k as f64 * dy;
-                let s = pair.solve(y, yaw, guess)?;
+            for (j, node) in out.chunks_mut(N_FIELDS).enumerate() {
+                let k = half as i64 + dir * (j as i64 + 1);
+                let s = pair.solve(y0 + k as f64 * dy, yaw, guess)?;
                 guess = s.roll;
-                write_node(pair, &s, &mut fields[k * N_FIELDS..(k + 1) * N_FIELDS]);
+                write_node(pair, &s, node);
             }
+            Ok(())
+        };
+        let (below, rest) = fields.split_at_mut(half * N_FIELDS);
+        let above = &mut rest[N_FIELDS..];
+        let mut left = vec![0.0; half * N_FIELDS];
+        let (r_above, r_below) = rayon::join(|| sweep(1, above), || sweep(-1, &mut left));
+        r_above?;
+        r_below?;
+        // The negative sweep ran outwards from the centre: node j is table node half − 1 − j.
+        for (j, node) in left.chunks(N_FIELDS).enumerate() {
+            let k = half - 1 - j;
+            below[k * N_FIELDS..(k + 1) * N_FIELDS].copy_from_slice(node);
         }
         Ok(Self { y0, dy, n, yaw, fields })
     }

@@ -197,10 +197,14 @@ pub mod state {
     pub const MAX_ABS_Y: usize = 14;
     pub const FLANGE_STEPS: usize = 15;
     pub const PEAK_FLANGE: usize = 16;
+    /// Largest filtered Y/Q over the window (either wheel), and the two wheels' filter
+    /// states (`sim::run`: a first-order low-pass standing for EN 14363's 2 m mean).
+    pub const MAX_YQ: usize = 17;
+    pub const YQ_F: usize = 18;
     /// ΣY summed over the current record block.
-    pub const SY_BLOCK: usize = 17;
+    pub const SY_BLOCK: usize = 20;
     /// Number of state fields.
-    pub const FIELDS: usize = 18;
+    pub const FIELDS: usize = 21;
     /// Names in index order (for the WGSL mirror).
     pub const NAMES: [&str; FIELDS] = [
         "q_x",
@@ -220,6 +224,9 @@ pub mod state {
         "max_abs_y",
         "flange_steps",
         "peak_flange",
+        "max_yq",
+        "yq_f_left",
+        "yq_f_right",
         "sy_block",
     ];
 }
@@ -238,6 +245,10 @@ pub enum FailCode {
     /// Flange overlap beyond the derailment limit, left or right wheel (value: the overlap, m).
     DerailedLeft = 6,
     DerailedRight = 7,
+    /// Filtered Y/Q beyond Nadal's limit at the flange angle in the window, left or right
+    /// wheel (value: that Y/Q; profile geometry only).
+    NadalLeft = 8,
+    NadalRight = 9,
 }
 
 impl FailCode {
@@ -250,13 +261,15 @@ impl FailCode {
             4 => FailCode::NonFinitePsi,
             5 => FailCode::NonFinitePhi,
             6 => FailCode::DerailedLeft,
-            _ => FailCode::DerailedRight,
+            7 => FailCode::DerailedRight,
+            8 => FailCode::NadalLeft,
+            _ => FailCode::NadalRight,
         }
     }
 
     /// The message a user reads; `value` is the failing value, `limit` the lane's
-    /// derailment overlap (m).
-    pub fn message(self, value: f64, limit: f64) -> String {
+    /// derailment overlap (m), `nadal` its Nadal limit.
+    pub fn message(self, value: f64, limit: f64, nadal: f64) -> String {
         let names = ["x", "y", "z", "psi", "phi"];
         match self {
             FailCode::Ok => "ok".into(),
@@ -267,6 +280,10 @@ impl FailCode {
                     value * 1e3,
                     limit * 1e3
                 )
+            }
+            FailCode::NadalLeft | FailCode::NadalRight => {
+                let side = if self == FailCode::NadalLeft { "left" } else { "right" };
+                format!("derailment risk: {side} wheel Y/Q {value:.3} (2 m mean) exceeds Nadal's limit {nadal:.3}")
             }
             c => format!("diverged: non-finite {} (state blew up; try a smaller dt)", names[c as usize - 1]),
         }
@@ -376,6 +393,8 @@ pub fn wgsl_constants() -> String {
         ("NONFINITE_X", FailCode::NonFiniteX),
         ("DERAILED_LEFT", FailCode::DerailedLeft),
         ("DERAILED_RIGHT", FailCode::DerailedRight),
+        ("NADAL_LEFT", FailCode::NadalLeft),
+        ("NADAL_RIGHT", FailCode::NadalRight),
     ] {
         let _ = writeln!(s, "const FAIL_{name}: u32 = {}u;", code as u32);
     }
@@ -390,13 +409,13 @@ mod tests {
     #[test]
     fn generated_indices_follow_the_field_lists() {
         assert_eq!(ModelField::speed as usize, ModelScalars::FIELDS.iter().position(|f| *f == "speed").unwrap());
-        assert_eq!(ModelField::derail_overlap as usize, MODEL_FIELDS - 1);
+        assert_eq!(ModelField::nadal_limit as usize, MODEL_FIELDS - 1);
         assert_eq!(state::NAMES[state::SY_BLOCK], "sy_block");
         assert_eq!(state::NAMES[state::V + 4], "v_phi");
         let w = wgsl_constants();
         assert!(w.contains(&format!("const MF_SPEED: u32 = {}u;", ModelField::speed as usize)), "{w}");
-        assert!(w.contains("const SF_SY_BLOCK: u32 = 17u;"));
-        for c in 0..8 {
+        assert!(w.contains("const SF_SY_BLOCK: u32 = 20u;"));
+        for c in 0..10 {
             assert_eq!(FailCode::from_u32(c) as u32, c);
         }
     }

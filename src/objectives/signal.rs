@@ -253,11 +253,30 @@ pub struct SafetySettings {
     pub lower_pct: f64,
     /// Upper percentile, %.
     pub upper_pct: f64,
+    /// EN 14363 instability ([`instability_rms`]): half-width of the band-pass around f0
+    /// (Hz), the range searched for f0 (Hz), the sliding window and its step (m).
+    pub instability_band_hz: f64,
+    pub instability_f_min: f64,
+    pub instability_f_max: f64,
+    pub instability_length_m: f64,
+    pub instability_step_m: f64,
 }
 
 impl Default for SafetySettings {
     fn default() -> Self {
-        Self { cutoff_hz: 20.0, order: 4, sample_spacing_m: 0.5, mean_length_m: 2.0, lower_pct: 0.15, upper_pct: 99.85 }
+        Self {
+            cutoff_hz: 20.0,
+            order: 4,
+            sample_spacing_m: 0.5,
+            mean_length_m: 2.0,
+            lower_pct: 0.15,
+            upper_pct: 99.85,
+            instability_band_hz: 2.0,
+            instability_f_min: 2.5,
+            instability_f_max: 15.0,
+            instability_length_m: 100.0,
+            instability_step_m: 10.0,
+        }
     }
 }
 
@@ -312,6 +331,119 @@ pub fn safety_objective(
     let lo = percentile(&smooth, settings.lower_pct);
     let hi = percentile(&smooth, settings.upper_pct);
     lo.abs().max(hi.abs())
+}
+
+/// EN 14363's instability measure (N) of the shift force `sum_y` (N, sampled at
+/// `t_k = k dt` from t = 0) over the window [`window_start_t`, `window_end_t`] (s):
+///
+/// 1. f0: the peak of the window's periodogram (mean removed, Hann-weighted) within
+///    [`instability_f_min`, `instability_f_max`] Hz, the instability (hunting) frequency;
+/// 2. band-pass f0 ± `instability_band_hz` of the whole record by FFT ([`band_pass`]):
+///    unit gain across the band, cosine edges [`BAND_TAPER_HZ`] wide (so the filter rings
+///    for about a second, not for the whole record, and the run-in and tail absorb the
+///    ringing of the record's ends). A Butterworth band of this width would not be flat:
+///    order 4 applied forwards and backwards passes only 92 % of a 5 Hz line through 3–7 Hz;
+/// 3. rms over sliding windows of `instability_length_m` m every `instability_step_m` m at
+///    `speed` (one window over the whole range if it is shorter), and the largest of them.
+///
+/// EN 14363 admits up to half the Prud'homme limit. NaN if the force holds NaN or the
+/// window has fewer than 8 samples; 0 for a constant force.
+pub fn instability_rms(
+    sum_y: &[f64],
+    dt: f64,
+    speed: f64,
+    window_start_t: f64,
+    window_end_t: f64,
+    settings: &SafetySettings,
+) -> f64 {
+    assert!(dt > 0.0 && speed > 0.0, "instability_rms: dt = {dt} s and speed = {speed} m/s must be positive");
+    let first = ((window_start_t / dt).ceil().max(0.0)) as usize;
+    let last = ((window_end_t / dt + 1e-9).floor().max(0.0) as usize).min(sum_y.len().saturating_sub(1));
+    if sum_y.iter().any(|v| !v.is_finite()) || last < first + 8 {
+        return f64::NAN;
+    }
+    let win = &sum_y[first..=last];
+    let fs = 1.0 / dt;
+    let f0 = dominant_frequency(win, fs, settings.instability_f_min, settings.instability_f_max.min(0.45 * fs));
+    let Some(f0) = f0 else { return 0.0 };
+    let band = band_pass(sum_y, fs, f0 - settings.instability_band_hz, f0 + settings.instability_band_hz);
+    let band = &band[first..=last];
+    let per_window = ((settings.instability_length_m / speed) / dt).round() as usize;
+    let step = (((settings.instability_step_m / speed) / dt).round() as usize).max(1);
+    let n = band.len();
+    let len = per_window.clamp(1, n);
+    let mut worst = 0.0f64;
+    let mut start = 0;
+    loop {
+        let sq: f64 = band[start..start + len].iter().map(|v| v * v).sum();
+        worst = worst.max((sq / len as f64).sqrt());
+        if start + len >= n {
+            break;
+        }
+        start = (start + step).min(n - len);
+    }
+    worst
+}
+
+/// Width of the cosine edges of [`band_pass`], Hz.
+pub const BAND_TAPER_HZ: f64 = 1.0;
+
+/// `x` (mean removed) through a zero-phase band-pass by FFT (zero-padded to at least twice
+/// its length): gain 1 on [lo, hi] Hz, falling as a half cosine to 0 over
+/// [`BAND_TAPER_HZ`] outside either edge.
+pub fn band_pass(x: &[f64], fs: f64, lo: f64, hi: f64) -> Vec<f64> {
+    use rustfft::num_complex::Complex;
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let m = (2 * n).next_power_of_two();
+    let mut buf = vec![Complex::new(0.0, 0.0); m];
+    for (b, v) in buf.iter_mut().zip(x) {
+        *b = Complex::new(v - mean, 0.0);
+    }
+    let mut planner = rustfft::FftPlannerScalar::new();
+    planner.plan_fft_forward(m).process(&mut buf);
+    let df = fs / m as f64;
+    for (k, b) in buf.iter_mut().enumerate() {
+        let f = if k <= m / 2 { k as f64 * df } else { (m - k) as f64 * df };
+        let out = (lo - f).max(f - hi);
+        let gain = if out <= 0.0 {
+            1.0
+        } else if out < BAND_TAPER_HZ {
+            0.5 * (1.0 + (PI * out / BAND_TAPER_HZ).cos())
+        } else {
+            0.0
+        };
+        *b *= gain;
+    }
+    planner.plan_fft_inverse(m).process(&mut buf);
+    buf[..n].iter().map(|c| c.re / m as f64).collect()
+}
+
+/// The frequency (Hz) of the largest periodogram bin of `x` (mean removed, Hann window,
+/// zero-padded to at least 4× its length for a finer grid) within [f_min, f_max]; None
+/// when `x` is constant or no bin lies in the range.
+pub fn dominant_frequency(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
+    use rustfft::num_complex::Complex;
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let m = (4 * n).next_power_of_two();
+    let mut buf = vec![Complex::new(0.0, 0.0); m];
+    for (k, v) in x.iter().enumerate() {
+        let hann = 0.5 - 0.5 * (2.0 * PI * k as f64 / (n as f64 - 1.0).max(1.0)).cos();
+        buf[k] = Complex::new((v - mean) * hann, 0.0);
+    }
+    rustfft::FftPlannerScalar::new().plan_fft_forward(m).process(&mut buf);
+    let df = fs / m as f64;
+    let (k0, k1) = ((f_min / df).ceil() as usize, ((f_max / df).floor() as usize).min(m / 2));
+    let (mut best, mut at) = (0.0f64, None);
+    for (k, c) in buf.iter().enumerate().take(k1 + 1).skip(k0.max(1)) {
+        let p = c.norm_sqr();
+        if p > best {
+            best = p;
+            at = Some(k);
+        }
+    }
+    at.map(|k| k as f64 * df)
 }
 
 /// Prud'homme's admissible shift force `α (10 kN + 2Q0/3)`, N, for the static axle load
@@ -385,6 +517,52 @@ mod tests {
         // t = 0.5 .. 2.75: before start held at 0, 1.0→0, 1.25→5, ..., 2.5→40, after held.
         assert_eq!(y, vec![0.0, 0.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 40.0]);
         assert_eq!(resample_uniform(0.0, 1.0, &[3.0], -1.0, 1.0, 3), vec![3.0; 3]);
+    }
+
+    /// A 5 Hz oscillation of amplitude A on a drifting, noisy force: the measure is its rms
+    /// A/√2; the drift (0.3 Hz, outside the band) and 40 Hz ripple are filtered out, and
+    /// f0 is found. Tolerance 2 %: the windows' edges cut partial cycles (12.5 cycles per
+    /// 2.5 s window) and the filter's ringing from the record's ends reaches a little past
+    /// the 1 s margins.
+    #[test]
+    fn instability_rms_is_the_hunting_component() {
+        let (dt, v) = (0.002, 40.0);
+        let a = 3000.0;
+        let x: Vec<f64> = (0..5000)
+            .map(|k| {
+                let t = k as f64 * dt;
+                20e3 + 8e3 * (2.0 * PI * 0.3 * t).sin()
+                    + a * (2.0 * PI * 5.0 * t).sin()
+                    + 900.0 * (2.0 * PI * 40.0 * t).sin()
+            })
+            .collect();
+        let s = SafetySettings::default();
+        let f0 = dominant_frequency(&x[500..4500], 500.0, s.instability_f_min, s.instability_f_max).unwrap();
+        assert!((f0 - 5.0).abs() < 0.05, "f0 = {f0}");
+        let r = instability_rms(&x, dt, v, 1.0, 9.0, &s);
+        assert!((r - a / 2f64.sqrt()).abs() < 0.02 * a / 2f64.sqrt(), "{r}");
+        // A constant force has no instability; a NaN fails visibly.
+        assert_eq!(instability_rms(&[5e3; 4000], dt, v, 1.0, 7.0, &s), 0.0);
+        let mut bad = x.clone();
+        bad[100] = f64::NAN;
+        assert!(instability_rms(&bad, dt, v, 1.0, 9.0, &s).is_nan());
+    }
+
+    /// The sliding windows find the worst 100 m: an oscillation whose amplitude doubles
+    /// half-way gives the rms of the larger one (the windows are 2.5 s at 40 m/s, well
+    /// inside either half).
+    #[test]
+    fn instability_rms_takes_the_worst_window() {
+        let (dt, v) = (0.002, 40.0);
+        let x: Vec<f64> = (0..10000)
+            .map(|k| {
+                let t = k as f64 * dt;
+                let amp = if t < 10.0 { 1000.0 } else { 2000.0 };
+                amp * (2.0 * PI * 6.0 * t).sin()
+            })
+            .collect();
+        let r = instability_rms(&x, dt, v, 1.0, 19.0, &SafetySettings::default());
+        assert!((r - 2000.0 / 2f64.sqrt()).abs() < 0.02 * 2000.0 / 2f64.sqrt(), "{r}");
     }
 
     #[test]

@@ -27,7 +27,39 @@ pub struct Params {
     pub track: Track,
     pub integration: Integration,
     pub safety: Safety,
+    /// The profile pair of `contact.geometry = "profile"` (issue 10).
+    #[serde(default)]
+    pub profiles: Profiles,
     pub scenario: Vec<Scenario>,
+}
+
+/// The wheel and rail profiles of the `profile` geometry and how they are mounted.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Profiles {
+    /// SIMPACK wheel profile (`.prw`); empty: the embedded S1002 (Manchester benchmark).
+    pub wheel: String,
+    /// SIMPACK rail profile (`.prr`); empty: the embedded UIC60, already inclined 1:40.
+    pub rail: String,
+    /// Track gauge, m, measured 14 mm below the rail top.
+    pub gauge: f64,
+    /// Wheelset flange-back spacing, m.
+    pub flange_back_spacing: f64,
+    /// Inclination applied to the rail profile as read, rad (0 for the embedded rail, which
+    /// is inclined already; 0.025 (1:40) for an upright rail file).
+    pub rail_incline: f64,
+}
+
+impl Default for Profiles {
+    fn default() -> Self {
+        Profiles {
+            wheel: String::new(),
+            rail: String::new(),
+            gauge: 1.435,
+            flange_back_spacing: 1.360,
+            rail_incline: 0.0,
+        }
+    }
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -216,6 +248,15 @@ pub struct Integration {
     /// contact at that shift.
     #[serde(default)]
     pub initial_lateral: f64,
+    /// Speed ramp dV/dt (m/s², ≤ 0; 0: constant speed), from `ramp_start` on. The ramp of
+    /// `bogieopt critical-speed --method ramp`. With a ramp, run-in and length still set the
+    /// run's duration at the initial speed (distance / V0), and Γs resamples the shift
+    /// force at V0: those objectives describe a constant-speed run only.
+    #[serde(default)]
+    pub speed_ramp: f64,
+    /// Track distance at the initial speed after which the ramp starts, m.
+    #[serde(default)]
+    pub ramp_start: f64,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -228,6 +269,39 @@ pub struct Safety {
     pub lower_percentile: f64,
     pub upper_percentile: f64,
     pub prudhomme_alpha: f64,
+    /// EN 14363 instability criterion: the rms of ΣY, band-passed f0 ± `instability_band_hz`
+    /// around its dominant frequency f0 in [`instability_f_min`, `instability_f_max`] Hz,
+    /// over sliding windows of `instability_length` m every `instability_step` m, against
+    /// half the Prud'homme limit.
+    #[serde(default = "defaults::instability_band_hz")]
+    pub instability_band_hz: f64,
+    #[serde(default = "defaults::instability_f_min")]
+    pub instability_f_min: f64,
+    #[serde(default = "defaults::instability_f_max")]
+    pub instability_f_max: f64,
+    #[serde(default = "defaults::instability_length")]
+    pub instability_length: f64,
+    #[serde(default = "defaults::instability_step")]
+    pub instability_step: f64,
+}
+
+/// Defaults of fields added after parameter files and checkpoints were first written.
+mod defaults {
+    pub fn instability_band_hz() -> f64 {
+        2.0
+    }
+    pub fn instability_f_min() -> f64 {
+        2.5
+    }
+    pub fn instability_f_max() -> f64 {
+        15.0
+    }
+    pub fn instability_length() -> f64 {
+        100.0
+    }
+    pub fn instability_step() -> f64 {
+        10.0
+    }
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

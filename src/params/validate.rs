@@ -119,8 +119,19 @@ impl Params {
         check("integration.dt", i.dt, 0.0, false, 0.01, true)?;
         check("integration.record_interval", i.record_interval, i.dt, true, 0.02, true)?;
         check("integration.initial_lateral", i.initial_lateral, -0.012, true, 0.012, true)?;
+        check("integration.speed_ramp", i.speed_ramp, -10.0, true, 0.0, true)?;
+        check("integration.ramp_start", i.ramp_start, 0.0, true, 1e6, true)?;
+        let pr = &self.profiles;
+        check("profiles.gauge", pr.gauge, 1.0, true, 1.7, true)?;
+        check("profiles.flange_back_spacing", pr.flange_back_spacing, pr.gauge - 0.2, true, pr.gauge - 0.02, true)?;
+        check("profiles.rail_incline", pr.rail_incline, -0.1, true, 0.1, true)?;
         let sf = &self.safety;
         positive("safety.cutoff_hz", sf.cutoff_hz)?;
+        check("safety.instability_band_hz", sf.instability_band_hz, 0.0, false, 10.0, true)?;
+        check("safety.instability_f_min", sf.instability_f_min, 0.0, false, 100.0, true)?;
+        check("safety.instability_f_max", sf.instability_f_max, sf.instability_f_min, false, 100.0, true)?;
+        check("safety.instability_length", sf.instability_length, 0.0, false, 1e4, true)?;
+        check("safety.instability_step", sf.instability_step, 0.0, false, sf.instability_length, true)?;
         if sf.filter_order == 0 || !sf.filter_order.is_multiple_of(2) || sf.filter_order > 12 {
             return Err(ParamError::Invalid {
                 field: "safety.filter_order".into(),

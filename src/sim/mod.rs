@@ -49,6 +49,14 @@ pub struct Outcome {
     pub flange_contact_fraction: f64,
     /// Peak flange force over the window, N.
     pub peak_flange_force: f64,
+    /// EN 14363's instability measure: the largest rms of ΣY (band-passed f0 ± 2 Hz) over
+    /// sliding 100 m windows, N; admissible up to half the Prud'homme limit.
+    pub instability_rms: f64,
+    /// Largest Y/Q of either wheel over the window (low-passed over 2 m of track), –.
+    pub max_y_over_q: f64,
+    /// Nadal's Y/Q limit at the flange angle (None where the geometry has no flange
+    /// profile); a lane beyond it fails as a derailment risk.
+    pub nadal_limit: Option<f64>,
     /// RK4 steps integrated.
     pub steps: u64,
 }
@@ -67,6 +75,11 @@ pub fn safety_settings(p: &Params) -> SafetySettings {
         mean_length_m: s.mean_length,
         lower_pct: s.lower_percentile,
         upper_pct: s.upper_percentile,
+        instability_band_hz: s.instability_band_hz,
+        instability_f_min: s.instability_f_min,
+        instability_f_max: s.instability_f_max,
+        instability_length_m: s.instability_length,
+        instability_step_m: s.instability_step,
     }
 }
 

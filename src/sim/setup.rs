@@ -80,6 +80,22 @@ impl Candidate {
             .into());
         }
         crate::params::limits::check_run(&self.params, self.speed)?;
+        let i = &self.params.integration;
+        if i.speed_ramp != 0.0 {
+            let t_end = self.steps() as f64 * i.dt;
+            let v_end = self.speed + i.speed_ramp * (t_end - i.ramp_start / self.speed).max(0.0);
+            if !(v_end >= 1.0) {
+                return Err(E::Invalid {
+                    field: "integration.speed_ramp".into(),
+                    value: crate::params::validate_fmt(i.speed_ramp),
+                    allowed: format!(
+                        "a ramp that keeps the speed at 1 m/s or more: from {} m/s over this {:.1} s run it ends at {v_end:.2} m/s",
+                        self.speed, t_end
+                    ),
+                }
+                .into());
+            }
+        }
         Ok(())
     }
 
@@ -138,6 +154,7 @@ struct CentreContact {
     flex: Flexibility,
     flange_gap: f64,
     derail_overlap: f64,
+    nadal_limit: f64,
 }
 
 fn centre_contact(p: &Params) -> Result<CentreContact, SimError> {
@@ -162,6 +179,7 @@ fn centre_contact(p: &Params) -> Result<CentreContact, SimError> {
             flex: Flexibility { l1_per_a: at(q::L1), l2_per_a: at(q::L2), l3_per_a: at(q::L3) },
             flange_gap: t.flange_start,
             derail_overlap: t.climb - t.flange_start,
+            nadal_limit: t.nadal_limit(ct.mu),
         });
     }
     let sc = static_contact(p)?;
@@ -178,13 +196,42 @@ fn centre_contact(p: &Params) -> Result<CentreContact, SimError> {
         flex: Flexibility::new(k.c11, k.c22, k.c23, ct.shear_modulus(), sc.a_ref / sc.b_ref),
         flange_gap: p.flange.gap,
         derail_overlap: p.flange.derail_overlap,
+        nadal_limit: NO_NADAL_LIMIT,
     })
 }
 
-/// The `profile` geometry's kernel table for `p` (built once per process and pair).
+/// The Nadal limit of a geometry without a flange profile: never reached (finite, so that
+/// it survives f32 and the comparisons stay plain).
+pub const NO_NADAL_LIMIT: f64 = 1e30;
+
+/// The `profile` geometry's kernel table for `p` (`[profiles]` and the elastic constants;
+/// built once per process and pair).
 pub fn profile_table(p: &Params) -> Result<Arc<ProfileTable>, SimError> {
-    crate::geometry::kernel::benchmark_kernel_table(p.contact.youngs_modulus, p.contact.poisson)
-        .map_err(|e| SimError::Contact(format!("profile geometry: {e}")))
+    use crate::geometry::GeometryError;
+    crate::geometry::kernel::pair_kernel_table(&pair_source(p)).map_err(|e| match e {
+        // A file the user named: a parameter error (exit status 2), naming the field.
+        GeometryError::File { field, path, message } => SimError::Param(crate::params::ParamError::Invalid {
+            field: field.into(),
+            value: path,
+            allowed: format!("a readable SIMPACK profile file ({message})"),
+        }),
+        e => SimError::Contact(format!("profile geometry: {e}")),
+    })
+}
+
+/// The profile pair `p` names.
+pub fn pair_source(p: &Params) -> crate::geometry::kernel::PairSource {
+    let pr = &p.profiles;
+    let file = |s: &str| (!s.is_empty()).then(|| std::path::PathBuf::from(s));
+    crate::geometry::kernel::PairSource {
+        wheel: file(&pr.wheel),
+        rail: file(&pr.rail),
+        gauge: pr.gauge,
+        flange_back_spacing: pr.flange_back_spacing,
+        rail_incline: pr.rail_incline,
+        youngs_modulus: p.contact.youngs_modulus,
+        poisson: p.contact.poisson,
+    }
 }
 
 /// The kernel constants of candidate `c`.
@@ -238,5 +285,8 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         flange_k: p.flange.stiffness,
         flange_c: p.flange.damping,
         derail_overlap: cc.derail_overlap,
+        speed_ramp: p.integration.speed_ramp,
+        ramp_start: p.integration.ramp_start / c.speed,
+        nadal_limit: cc.nadal_limit,
     })
 }

@@ -15,7 +15,7 @@
 
 use super::StudyError;
 use crate::params::{Params, VerticalLevel};
-use crate::sim::{Candidate, Outcome, SimError};
+use crate::sim::{Candidate, Outcome, SimError, Status, TraceRow};
 use std::sync::Arc;
 
 /// What to search.
@@ -78,8 +78,11 @@ pub struct Critical {
     pub critical_speed: Option<f64>,
     /// The highest speed below it found stable.
     pub stable_below: Option<f64>,
-    /// Every speed evaluated, sorted.
+    /// Every speed evaluated, sorted (the ramp method: the envelope of its slowest ramp).
     pub points: Vec<SpeedPoint>,
+    /// The ramp method's readings: (deceleration m/s², speed read m/s) per ramp, fastest
+    /// first; `critical_speed` is their extrapolation to a ramp of zero (empty for the grid).
+    pub ramp_readings: Vec<(f64, Option<f64>)>,
 }
 
 fn invalid(flag: &str, value: f64, allowed: &str) -> StudyError {
@@ -174,13 +177,182 @@ where
         run(&inner, &mut points)?;
     }
     let (critical_speed, stable_below) = bracket(&points);
-    Ok(Critical { critical_speed, stable_below, points })
+    Ok(Critical { critical_speed, stable_below, points, ramp_readings: Vec::new() })
+}
+
+/// The ramp method's settings on top of a [`CriticalSpec`] (whose `v_max` is the start,
+/// `v_min` the end, `settle` the run at `v_max` before the ramp, `disturbance` and
+/// `threshold` as in the grid method).
+#[derive(Clone, Copy, Debug)]
+pub struct RampSpec {
+    /// Deceleration of the fastest of the three ramps, m/s² (> 0); the others run at a
+    /// half and a quarter of it.
+    pub deceleration: f64,
+    /// Track length of one envelope block (the largest |y| per block), m.
+    pub envelope: f64,
+}
+
+impl Default for RampSpec {
+    /// 0.5 m/s² and 50 m blocks: at 30 m/s a block spans 0.8 m/s of speed.
+    fn default() -> Self {
+        RampSpec { deceleration: 0.5, envelope: 50.0 }
+    }
+}
+
+/// The parameters and candidate of the ramp run: ideal track, the disturbance at t = 0,
+/// `settle` m at `v_max`, then V falls at `deceleration` down to `v_min`.
+pub fn ramp_candidate(spec: &CriticalSpec, ramp: &RampSpec, base: &Params) -> Result<Candidate, StudyError> {
+    let mut p = run_params(spec, base)?;
+    if !(ramp.deceleration.is_finite() && ramp.deceleration > 0.0 && ramp.deceleration <= 10.0) {
+        return Err(invalid("--ramp", ramp.deceleration, "0 < value <= 10 m/s^2"));
+    }
+    if !(ramp.envelope.is_finite() && ramp.envelope > 0.0) {
+        return Err(invalid("--envelope", ramp.envelope, "finite and > 0 m"));
+    }
+    if spec.v_min < 2.0 {
+        return Err(invalid("--v-min", spec.v_min, "at least 2 m/s with --method ramp"));
+    }
+    let t_ramp = (spec.v_max - spec.v_min) / ramp.deceleration;
+    p.track.run_in = 0.0;
+    p.track.length = spec.settle + spec.v_max * t_ramp;
+    p.integration.speed_ramp = -ramp.deceleration;
+    p.integration.ramp_start = spec.settle;
+    p.validate().map_err(SimError::from)?;
+    let mut c = Candidate::new(Arc::new(p), &spec.scenario)?;
+    c.speed = spec.v_max;
+    if let Some(d) = spec.dampers {
+        c.dampers = d;
+    }
+    c.validate()?;
+    Ok(c)
+}
+
+/// The nonlinear critical speed by GENSYS's method: a run from a disturbed state at
+/// `v_max`, held for `settle` m so that the limit cycle forms, then the speed ramps down.
+/// One ramp reads the speed at the last instant |y| exceeds `threshold`. That reading lags
+/// the speed at which the cycle dies, because the motion needs time to decay once the
+/// speed is below it: near a Hopf point the decay rate grows linearly from zero, so the lag
+/// grows as √a (a: the deceleration); past a fold it is ∝ a. Either way the readings of
+/// ramps a, a/2, a/4 converge geometrically, and Aitken's Δ² extrapolation of the three
+/// gives the speed for a ramp of zero (`critical_speed`; if the readings do not converge
+/// monotonically, the slowest ramp's reading). `points` are the slowest ramp's envelope
+/// (the largest |y| per `ramp.envelope` m block, against the block's mean speed), and
+/// `stable_below` the mean speed of its first block after the reading.
+///
+/// `trace(candidate, sink)` runs one candidate and feeds its trace rows to `sink` (the
+/// command's `Evaluator::trace`).
+pub fn critical_speed_ramp<T>(
+    spec: &CriticalSpec,
+    ramp: &RampSpec,
+    base: &Params,
+    trace: &mut T,
+) -> Result<Critical, StudyError>
+where
+    T: FnMut(&Candidate, &mut dyn FnMut(&TraceRow)) -> Result<Outcome, SimError>,
+{
+    let rates = [ramp.deceleration, 0.5 * ramp.deceleration, 0.25 * ramp.deceleration];
+    let mut runs = Vec::with_capacity(3);
+    for a in rates {
+        runs.push(one_ramp(spec, &RampSpec { deceleration: a, ..*ramp }, base, trace)?);
+    }
+    let readings: Vec<(f64, Option<f64>)> = rates.iter().zip(&runs).map(|(&a, r)| (a, r.critical_speed)).collect();
+    let mut last = runs.pop().expect("three runs");
+    last.critical_speed = match [readings[0].1, readings[1].1, readings[2].1] {
+        [Some(v0), Some(v1), Some(v2)] => Some(aitken(v0, v1, v2)),
+        [.., v2] => v2,
+    };
+    last.ramp_readings = readings;
+    Ok(last)
+}
+
+/// Aitken's Δ² limit of v0, v1, v2 when their steps keep one sign and shrink (geometric
+/// convergence); otherwise v2.
+pub fn aitken(v0: f64, v1: f64, v2: f64) -> f64 {
+    let (d1, d2) = (v1 - v0, v2 - v1);
+    if d1 * d2 > 0.0 && d2.abs() < d1.abs() {
+        v2 + d2 * d2 / (d1 - d2)
+    } else {
+        v2
+    }
+}
+
+/// One ramp of [`critical_speed_ramp`]: its reading in `critical_speed`.
+fn one_ramp<T>(spec: &CriticalSpec, ramp: &RampSpec, base: &Params, trace: &mut T) -> Result<Critical, StudyError>
+where
+    T: FnMut(&Candidate, &mut dyn FnMut(&TraceRow)) -> Result<Outcome, SimError>,
+{
+    let c = ramp_candidate(spec, ramp, base)?;
+    let t_r = spec.settle / spec.v_max;
+    let speed_at = |t: f64| spec.v_max - ramp.deceleration * (t - t_r).max(0.0);
+    let mut blocks: Vec<(f64, f64, usize, f64)> = Vec::new(); // speed sum, max |y|, rows, first t
+    let mut last_exceed: Option<f64> = None;
+    let mut block_start_s = 0.0;
+    let mut sink = |row: &TraceRow| {
+        if row.t < t_r {
+            return;
+        }
+        let y = row.state.q[crate::dynamics::Y].abs();
+        if y > spec.threshold || !y.is_finite() {
+            last_exceed = Some(row.t);
+        }
+        if blocks.is_empty() || row.s - block_start_s >= ramp.envelope {
+            blocks.push((0.0, 0.0, 0, row.t));
+            block_start_s = row.s;
+        }
+        let b = blocks.last_mut().expect("pushed above");
+        b.0 += speed_at(row.t);
+        b.1 = b.1.max(y);
+        b.2 += 1;
+    };
+    let o = trace(&c, &mut sink)?;
+    let status = o.status.label();
+    let mut points: Vec<SpeedPoint> = blocks
+        .iter()
+        .map(|&(sum, max_y, n, _)| SpeedPoint {
+            speed: sum / n as f64,
+            max_lateral: max_y,
+            flange_contact_fraction: f64::NAN,
+            hunting: max_y > spec.threshold,
+            status: "ok".into(),
+        })
+        .collect();
+    if !o.status.is_ok() {
+        // The run failed (a derailment or Nadal's limit): hunting down to that speed.
+        if let Status::Failed { time, .. } = &o.status {
+            last_exceed = Some(*time);
+        }
+        if let Some(p) = points.last_mut() {
+            p.hunting = true;
+            p.status = status;
+        }
+    }
+    let critical_speed = last_exceed.map(speed_at);
+    // The first block wholly after the last exceedance (none: hunting to the end, or failed).
+    let stable_below = match (last_exceed, o.status.is_ok()) {
+        (_, false) => None,
+        (None, true) => points.first().map(|p| p.speed),
+        (Some(t), true) => blocks.iter().position(|b| b.3 > t).map(|k| points[k].speed),
+    };
+    points.reverse();
+    Ok(Critical { critical_speed, stable_below, points, ramp_readings: Vec::new() })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::Status;
+
+    /// Aitken's Δ² is exact on a geometric sequence (lag ∝ a^p, ramps halving: steps
+    /// shrink by 2^-p), and falls back to the last value when the steps do not shrink.
+    #[test]
+    fn aitken_is_exact_on_geometric_lags() {
+        for p in [0.5, 0.63, 1.0] {
+            let v = |a: f64| 40.0 - 7.0 * a.powf(p);
+            let got = aitken(v(0.5), v(0.25), v(0.125));
+            assert!((got - 40.0).abs() < 1e-9, "p = {p}: {got}");
+        }
+        assert_eq!(aitken(30.0, 33.0, 37.0), 37.0);
+        assert_eq!(aitken(30.0, 33.0, 32.0), 32.0);
+    }
 
     /// A synthetic evaluator that hunts above 47.3 m/s: the search brackets it to the
     /// tolerance, and every grid speed is evaluated once.
@@ -201,6 +373,9 @@ mod tests {
                     max_lateral_displacement: if c.speed > 47.3 { 4e-3 } else { 1e-6 },
                     flange_contact_fraction: 0.0,
                     peak_flange_force: 0.0,
+                    instability_rms: 0.0,
+                    max_y_over_q: 0.0,
+                    nadal_limit: None,
                     steps: 1,
                 })
                 .collect())

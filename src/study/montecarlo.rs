@@ -252,6 +252,9 @@ mod tests {
             max_lateral_displacement: 0.0,
             flange_contact_fraction: 0.0,
             peak_flange_force: 0.0,
+            instability_rms: 0.0,
+            max_y_over_q: 0.0,
+            nadal_limit: None,
             steps: 1,
         }
     }

@@ -18,7 +18,10 @@ use serde_json::{json, Value};
 use std::io::Write;
 
 /// The result columns, as `batch` writes them.
-pub const OUT_COLS: [&str; 8] = [
+///
+/// The last three: EN 14363's instability rms of ΣY (limit: half of `safety_limit_N`), the
+/// largest 2 m-mean Y/Q and Nadal's limit (NaN where the geometry has no flange profile).
+pub const OUT_COLS: [&str; 11] = [
     "wear_N",
     "comfort_m_s2",
     "safety_N",
@@ -27,6 +30,9 @@ pub const OUT_COLS: [&str; 8] = [
     "max_lateral_displacement_m",
     "flange_contact_fraction",
     "peak_flange_force_N",
+    "instability_rms_N",
+    "max_y_over_q",
+    "nadal_limit",
 ];
 
 /// What a study file says about the study it belongs to.
@@ -86,20 +92,33 @@ pub struct Row {
     pub max_lateral_displacement: f64,
     pub flange_contact_fraction: f64,
     pub peak_flange_force: f64,
+    pub instability_rms: f64,
+    pub max_y_over_q: f64,
+    pub nadal_limit: f64,
 }
 
 impl Row {
     pub fn new(input: Vec<String>, o: &Outcome) -> Row {
         let v = [o.wear, o.comfort, o.safety, o.safety_limit];
-        let w = [o.max_lateral_displacement, o.flange_contact_fraction, o.peak_flange_force];
+        let w = [
+            o.max_lateral_displacement,
+            o.flange_contact_fraction,
+            o.peak_flange_force,
+            o.instability_rms,
+            o.max_y_over_q,
+            o.nadal_limit.unwrap_or(f64::NAN),
+        ];
         // `ok` or `failed: reason` (commas turned into `;` so the CSV stays one field).
         Row::assemble(&input, v, &o.status.label().replace(',', ";"), w)
     }
 
-    /// A row from its input texts, its first four results, its status and its last three.
-    fn assemble(input: &[String], v: [f64; 4], status: &str, w: [f64; 3]) -> Row {
+    /// A row from its input texts, its first four results, its status and its last six.
+    fn assemble(input: &[String], v: [f64; 4], status: &str, w: [f64; 6]) -> Row {
         let mut line = input.join(",");
-        line.push_str(&format!(",{},{},{},{},{status},{},{},{}", v[0], v[1], v[2], v[3], w[0], w[1], w[2]));
+        line.push_str(&format!(",{},{},{},{},{status}", v[0], v[1], v[2], v[3]));
+        for x in w {
+            line.push_str(&format!(",{x}"));
+        }
         Row {
             line,
             inputs: input.len(),
@@ -111,6 +130,9 @@ impl Row {
             max_lateral_displacement: w[0],
             flange_contact_fraction: w[1],
             peak_flange_force: w[2],
+            instability_rms: w[3],
+            max_y_over_q: w[4],
+            nadal_limit: w[5],
         }
     }
 
@@ -147,6 +169,9 @@ impl Row {
             max_lateral_displacement: n(5)?,
             flange_contact_fraction: n(6)?,
             peak_flange_force: n(7)?,
+            instability_rms: n(8)?,
+            max_y_over_q: n(9)?,
+            nadal_limit: n(10)?,
         })
     }
 
@@ -203,7 +228,8 @@ pub fn row_json(columns: &[String], r: &Row) -> Value {
     json!({"input": input, "wear": num(r.wear), "comfort": num(r.comfort), "safety": num(r.safety),
         "safety_limit": num(r.safety_limit), "status": r.status(),
         "max_lateral_displacement": num(r.max_lateral_displacement),
-        "flange_contact_fraction": num(r.flange_contact_fraction), "peak_flange_force": num(r.peak_flange_force)})
+        "flange_contact_fraction": num(r.flange_contact_fraction), "peak_flange_force": num(r.peak_flange_force),
+        "instability_rms": num(r.instability_rms), "max_y_over_q": num(r.max_y_over_q), "nadal_limit": num(r.nadal_limit)})
 }
 
 /// Writes a study file row by row (streaming: nothing is kept).
@@ -299,7 +325,14 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
                 .ok_or_else(|| bad(format!("result {i}: `status` is missing")))?
                 .to_string();
             let v = [f("wear")?, f("comfort")?, f("safety")?, f("safety_limit")?];
-            let w = [f("max_lateral_displacement")?, f("flange_contact_fraction")?, f("peak_flange_force")?];
+            let w = [
+                f("max_lateral_displacement")?,
+                f("flange_contact_fraction")?,
+                f("peak_flange_force")?,
+                f("instability_rms")?,
+                f("max_y_over_q")?,
+                f("nadal_limit")?,
+            ];
             rows.push(Row::assemble(&input, v, &status, w));
         }
         return Ok(StudyFile { header, format: Format::Json, rows });
@@ -331,7 +364,7 @@ mod tests {
 
     fn row(status: &str, wear: f64) -> Row {
         let input = vec!["P1".to_string(), "1e5".to_string(), "low".to_string()];
-        Row::assemble(&input, [wear, 1.25, 3000.5, 47794.0], status, [0.004, 0.1, 0.0])
+        Row::assemble(&input, [wear, 1.25, 3000.5, 47794.0], status, [0.004, 0.1, 0.0, 120.5, 0.03, 1.35])
     }
 
     /// A row read back from its CSV line is the same row: the same bits in every number,
@@ -350,9 +383,11 @@ mod tests {
 
     #[test]
     fn bad_csv_lines_name_the_field() {
-        let e = Row::from_csv("P1,1e5,low,1.2,x,3,4,ok,5,6,7", 3).unwrap_err();
+        let e = Row::from_csv("P1,1e5,low,1.2,x,3,4,ok,5,6,7,8,9,10", 3).unwrap_err();
         assert!(e.contains("`x` (comfort_m_s2) is not a number"), "{e}");
-        let e = Row::from_csv("P1,1e5,1.2,1,3,4,ok,5,6,7", 3).unwrap_err();
-        assert!(e.contains("10 fields, the study has 11"), "{e}");
+        let e = Row::from_csv("P1,1e5,1.2,1,3,4,ok,5,6,7,8,9,10", 3).unwrap_err();
+        assert!(e.contains("13 fields, the study has 14"), "{e}");
+        let e = Row::from_csv("P1,1e5,low,1.2,1,3,4,ok,5,6,7,8,y,10", 3).unwrap_err();
+        assert!(e.contains("`y` (max_y_over_q) is not a number"), "{e}");
     }
 }

@@ -39,7 +39,7 @@ pub fn settings(scenarios: &[&str]) -> OptimizeSettings {
 
 /// The bits of every number of an outcome (objectives, diagnostics, steps), for
 /// bit-identity checks.
-pub fn bits(o: &Outcome) -> [u64; 7] {
+pub fn bits(o: &Outcome) -> [u64; 9] {
     [
         o.wear.to_bits(),
         o.comfort.to_bits(),
@@ -47,6 +47,8 @@ pub fn bits(o: &Outcome) -> [u64; 7] {
         o.max_lateral_displacement.to_bits(),
         o.flange_contact_fraction.to_bits(),
         o.peak_flange_force.to_bits(),
+        o.instability_rms.to_bits(),
+        o.max_y_over_q.to_bits(),
         o.steps,
     ]
 }

@@ -9,7 +9,7 @@
 //! and are dropped from the results.
 //!
 //! Device memory per candidate, `w` bytes per real (4 for f32, 8 for f64):
-//! model 36 w + state 19 w + lanes 16 B + status 8 B + record (K / record_every) w, plus the
+//! model 39 w + state 22 w + lanes 16 B + status 8 B + record (K / record_every) w, plus the
 //! shared track tables (3 per realisation, 2 w per node). At f32, K = 2048 steps and
 //! record_every = 4 that is 2.3 KiB per candidate: 65 536 candidates on one shared
 //! realisation take about 150 MiB.
@@ -24,11 +24,14 @@ pub const S_ACCEL_SQ: usize = 11;
 pub const S_MAX_ABS_Y: usize = 12;
 pub const S_FLANGE_STEPS: usize = 13;
 pub const S_PEAK_FLANGE: usize = 14;
-pub const S_FAIL_VALUE: usize = 15;
-pub const S_WEAR_C: usize = 16;
-pub const S_ACCEL_C: usize = 17;
-pub const S_SY_BLOCK: usize = 18;
-pub const STATE_ROWS: usize = 19;
+pub const S_MAX_YQ: usize = 15;
+pub const S_FAIL_VALUE: usize = 16;
+pub const S_WEAR_C: usize = 17;
+pub const S_ACCEL_C: usize = 18;
+pub const S_SY_BLOCK: usize = 19;
+/// Y/Q filter states of the two wheels (rows 20, 21).
+pub const S_YQ_F: usize = 20;
+pub const STATE_ROWS: usize = 22;
 /// Rows read back at the end: the objective sums and the fail value, one contiguous range.
 pub const RESULT_ROWS: std::ops::Range<usize> = S_WEAR_SQ..S_FAIL_VALUE + 1;
 
@@ -66,7 +69,7 @@ pub struct StepParams {
 /// `const S_WEAR_SQ: u32 = 10u;` lines for the WGSL prelude: the device's own rows
 /// (model fields, fail codes and TABLES_PER_TRACK come from `crate::layout::wgsl_constants`).
 pub fn wgsl_constants() -> String {
-    let rows: [(&str, usize); 21] = [
+    let rows: [(&str, usize); 23] = [
         ("S_Q", S_Q),
         ("S_V", S_V),
         ("S_WEAR_SQ", S_WEAR_SQ),
@@ -74,6 +77,8 @@ pub fn wgsl_constants() -> String {
         ("S_MAX_ABS_Y", S_MAX_ABS_Y),
         ("S_FLANGE_STEPS", S_FLANGE_STEPS),
         ("S_PEAK_FLANGE", S_PEAK_FLANGE),
+        ("S_MAX_YQ", S_MAX_YQ),
+        ("S_YQ_F", S_YQ_F),
         ("S_FAIL_VALUE", S_FAIL_VALUE),
         ("S_WEAR_C", S_WEAR_C),
         ("S_ACCEL_C", S_ACCEL_C),

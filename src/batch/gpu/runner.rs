@@ -293,6 +293,7 @@ impl GpuRunner {
                 (layout::S_MAX_ABS_Y, sf::MAX_ABS_Y),
                 (layout::S_FLANGE_STEPS, sf::FLANGE_STEPS),
                 (layout::S_PEAK_FLANGE, sf::PEAK_FLANGE),
+                (layout::S_MAX_YQ, sf::MAX_YQ),
             ] {
                 out.state[(c * sf::FIELDS + theirs) * w + l] = row(ours, i);
             }
