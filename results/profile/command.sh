@@ -4,12 +4,19 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 B=../../target/release/bogieopt
-# Critical speed (hunting) of the paper's d0 and of the P1 optimum, from a 5 mm disturbance.
-$B critical-speed --json --output critical_d0.csv --plots d0 > critical_d0.json
-$B critical-speed --damping 5e5,2.411e4,4.896e4 --json --output critical_dstar.csv --plots dstar > critical_dstar.json
-# The same search in the other geometries.
-$B critical-speed --geometry conicity --json --output critical_conicity.csv > critical_conicity.json
-$B critical-speed --geometry paper --json --output critical_paper.csv > critical_paper.json
+# Critical speed (hunting) of the paper's d0 and of the P1 optimum, from a 5 mm disturbance:
+# GENSYS's ramp (the default method), 100 -> 10 m/s at 0.5, 0.25 and 0.125 m/s^2, extrapolated.
+$B critical-speed --json --output critical_ramp_d0.csv --plots ramp_d0 > critical_ramp_d0.json
+$B critical-speed --damping 5e5,2.411e4,4.896e4 --json --output critical_ramp_dstar.csv --plots ramp_dstar > critical_ramp_dstar.json
+$B critical-speed --geometry conicity --json --output critical_ramp_conicity.csv > critical_ramp_conicity.json
+$B critical-speed --geometry paper --json --output critical_ramp_paper.csv > critical_ramp_paper.json
+# The grid method (constant-speed lanes, bracketed), as in the first version of this folder.
+$B critical-speed --method grid --json --output critical_d0.csv --plots d0 > critical_d0.json
+$B critical-speed --method grid --damping 5e5,2.411e4,4.896e4 --json --output critical_dstar.csv --plots dstar > critical_dstar.json
+$B critical-speed --method grid --geometry conicity --json --output critical_conicity.csv > critical_conicity.json
+$B critical-speed --method grid --geometry paper --json --output critical_paper.csv > critical_paper.json
+# Table 4 with the profile geometry (the paper study's settings otherwise).
+$B optimize --scenario all --geometry profile --out table4
 # Figure 2's map in the profile geometry.
 mkdir -p figure2
 $B map --geometry profile --output figure2/figure2_profile.csv --plots figure2

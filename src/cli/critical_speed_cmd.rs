@@ -192,6 +192,9 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         match (r.critical_speed, r.stable_below) {
+            (Some(v), Some(s)) if a.method == Method::Ramp => {
+                println!("critical speed {v:.2} m/s (the slowest ramp's motion had died by {s:.2} m/s)")
+            }
             (Some(v), Some(s)) => println!("critical speed {v:.2} m/s (stable at {s:.2} m/s, hunting from {v:.2} m/s)"),
             (Some(v), None) => println!("hunting already at the lowest speed tried, {v:.2} m/s: lower --v-min"),
             (None, Some(s)) => println!("no hunting up to {s:.2} m/s: raise --v-max"),
@@ -200,9 +203,7 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
     }
     match a.method {
         Method::Grid => eprintln!("{} speeds in {wall:.2} s on backend {}", r.points.len(), backend.name()),
-        Method::Ramp => {
-            eprintln!("one ramp run ({} envelope blocks) in {wall:.2} s on the scalar reference", r.points.len())
-        }
+        Method::Ramp => eprintln!("three ramp runs in {wall:.2} s on the scalar reference"),
     }
     if let Some(dir) = &a.plots {
         let title =
