@@ -84,3 +84,35 @@ fn resume_gives_the_uninterrupted_result() {
     assert_eq!(a.initial, b.initial);
     assert_eq!(straight.scenarios[0].trials[0].front, resumed.scenarios[0].trials[0].front);
 }
+
+/// EN 14363's instability criterion is a safety constraint beside Γs, with half of Γs's
+/// limit (issue 10): an outcome whose rms ΣY exceeds half the Prud'homme limit is
+/// infeasible even though its Γs is well inside the limit, so the optimiser's constrained
+/// domination and the speed search, which read feasibility from these constraints, see it.
+#[test]
+fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
+    use bogieopt::design::problem::Thresholds;
+    use bogieopt::sim::{Outcome, Status};
+    let limit = bogieopt::sim::safety_limit(&params());
+    let t = Thresholds { wear_max: None, comfort_max: None, safety_max: limit };
+    let mut o = Outcome {
+        wear: 2.0,
+        comfort: 1.0,
+        safety: 0.2 * limit,
+        safety_limit: limit,
+        status: Status::Ok,
+        max_lateral_displacement: 0.004,
+        flange_contact_fraction: 0.0,
+        peak_flange_force: 0.0,
+        instability_rms: 0.45 * limit,
+        max_y_over_q: 0.2,
+        nadal_limit: Some(1.85),
+        steps: 1,
+    };
+    assert_eq!(t.constraints(&o).len(), t.count());
+    assert!(t.satisfied(&o), "{:?}", t.constraints(&o));
+    o.instability_rms = 0.55 * limit;
+    assert!(!t.satisfied(&o), "{:?}", t.constraints(&o));
+    let g = t.constraints(&o);
+    assert!((g[1] - 0.1).abs() < 1e-12, "normalised violation 2 rms / limit - 1 = 0.1: {g:?}");
+}
