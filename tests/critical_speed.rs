@@ -55,9 +55,13 @@ fn paper_geometry_cannot_hunt() {
 /// GENSYS's method: scalar runs from the disturbed state at `v_max`, 300 m to settle, then
 /// the speed falls to 25 m/s at `deceleration` and at a half and a quarter of it.
 fn ramp(geometry: Geometry, v_max: f64, deceleration: f64) -> Critical {
+    ramp_to(geometry, v_max, 25.0, deceleration)
+}
+
+fn ramp_to(geometry: Geometry, v_max: f64, v_min: f64, deceleration: f64) -> Critical {
     let mut p = Params::defaults();
     p.contact.geometry = geometry;
-    let spec = CriticalSpec { settle: 300.0, v_min: 25.0, v_max, ..CriticalSpec::new("P1") };
+    let spec = CriticalSpec { settle: 300.0, v_min, v_max, ..CriticalSpec::new("P1") };
     let mut ev = Evaluator::new(Backend::Scalar, Some(1)).unwrap();
     let mut trace =
         |c: &bogieopt::sim::Candidate, sink: &mut dyn FnMut(&bogieopt::sim::TraceRow)| ev.trace(c, Some(sink));
@@ -89,4 +93,16 @@ fn paper_geometry_ramp_finds_no_hunting() {
     let r = ramp(Geometry::Paper, 60.0, 2.0);
     assert_eq!(r.critical_speed, None, "{:?}", r.points);
     assert!(r.stable_below.is_some_and(|s| s > 55.0), "{:?}", r.stable_below);
+}
+
+/// A ramp that ends while the wheelset still hunts has read the end of the ramp, not where
+/// the hunting dies: the result says so (no stable speed, a critical speed at the ramp's
+/// end) instead of extrapolating. Conicity geometry from 45 to 36 m/s at 2, 1, 0.5 m/s²:
+/// the flange-to-flange cycle outlives the fast ramps.
+#[test]
+fn a_ramp_that_ends_hunting_is_not_extrapolated() {
+    let r = ramp_to(Geometry::Conicity, 45.0, 36.0, 2.0);
+    assert_eq!(r.stable_below, None, "{:?}", r.ramp_readings);
+    let v = r.critical_speed.expect("hunting at 45 m/s");
+    assert!(v < 37.0, "reads the ramp's end, 36 m/s: {v} ({:?})", r.ramp_readings);
 }

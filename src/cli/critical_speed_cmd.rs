@@ -28,7 +28,7 @@ pub enum Method {
 
 #[derive(Args, Debug)]
 pub struct CriticalSpeedArgs {
-    /// Search method: ramp (GENSYS's speed ramp, one run) or grid (lockstep lanes at
+    /// Search method: ramp (GENSYS's speed ramp, three rates) or grid (lockstep lanes at
     /// constant speeds, bracketed).
     #[arg(long, value_enum, default_value = "ramp")]
     pub method: Method,
@@ -168,7 +168,12 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
                 None => println!("ramp {d} m/s²: no hunting after the settling run"),
             }
         }
-        println!("extrapolated to a ramp of zero (Aitken's Δ² of the three readings):");
+        let slowest = r.ramp_readings.last().and_then(|(_, v)| *v);
+        if r.stable_below.is_some() && r.critical_speed != slowest {
+            println!("extrapolated to a ramp of zero (Aitken's Δ² of the three readings):");
+        } else if r.stable_below.is_some() {
+            println!("the readings do not converge geometrically: the slowest ramp's reading stands:");
+        }
     }
     if a.json {
         let pts: Vec<_> = r

@@ -235,7 +235,8 @@ pub fn ramp_candidate(spec: &CriticalSpec, ramp: &RampSpec, base: &Params) -> Re
 /// grows as √a (a: the deceleration); past a fold it is ∝ a. Either way the readings of
 /// ramps a, a/2, a/4 converge geometrically, and Aitken's Δ² extrapolation of the three
 /// gives the speed for a ramp of zero (`critical_speed`; if the readings do not converge
-/// monotonically, the slowest ramp's reading). `points` are the slowest ramp's envelope
+/// monotonically, the slowest ramp's reading; if a ramp still hunts at its end, that
+/// ramp's reading with `stable_below` None: lower `v_min`). `points` are the slowest ramp's envelope
 /// (the largest |y| per `ramp.envelope` m block, against the block's mean speed), and
 /// `stable_below` the mean speed of its first block after the reading.
 ///
@@ -256,6 +257,13 @@ where
         runs.push(one_ramp(spec, &RampSpec { deceleration: a, ..*ramp }, base, trace)?);
     }
     let readings: Vec<(f64, Option<f64>)> = rates.iter().zip(&runs).map(|(&a, r)| (a, r.critical_speed)).collect();
+    // A ramp that still hunts at its end (or failed) read only the end of the ramp, not
+    // where the hunting dies: then the result is that (stable_below None: lower v_min).
+    if let Some(k) = runs.iter().position(|r| r.critical_speed.is_some() && r.stable_below.is_none()) {
+        let mut r = runs.swap_remove(k);
+        r.ramp_readings = readings;
+        return Ok(r);
+    }
     let mut last = runs.pop().expect("three runs");
     last.critical_speed = match [readings[0].1, readings[1].1, readings[2].1] {
         [Some(v0), Some(v1), Some(v2)] => Some(aitken(v0, v1, v2)),
