@@ -74,6 +74,7 @@ fn bad_input_exits_2_naming_the_field() {
         (vec!["simulate", "--config", ramp_toml.to_str().unwrap()], "integration.speed_ramp"),
         (vec!["simulate", "--geometry", "profile", "--config", wheel_toml.to_str().unwrap()], "profiles.wheel"),
         (vec!["critical-speed", "--ramp", "0"], "--ramp"),
+        (vec!["critical-speed", "--ramp", "0.02"], "--ramp"),
         (vec!["simulate", "--damping", "-1,1e3,1e5"], "CX"),
         (vec!["simulate", "--damping", "1e5,NaN,1e5"], "CY"),
         (vec!["simulate", "--damping", "1e5,1e3,9e5"], "damping.cz"),

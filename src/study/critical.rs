@@ -223,7 +223,23 @@ pub fn ramp_candidate(spec: &CriticalSpec, ramp: &RampSpec, base: &Params) -> Re
     if let Some(d) = spec.dampers {
         c.dampers = d;
     }
-    c.validate()?;
+    // The run is counted at v_max, so a slow ramp meets the run limits (steps, track table
+    // nodes) through the track length: say which setting makes the run that long.
+    c.validate().map_err(|e| match e {
+        SimError::Param(e) => StudyError::Invalid {
+            flag: "--ramp".into(),
+            value: ramp.deceleration.to_string(),
+            allowed: format!(
+                "a ramp (of the three: --ramp, a half and a quarter of it) whose run the limits allow: \
+                 {} -> {} m/s at this rate is {t_ramp:.0} s, {:.0} m of track at --v-max; raise --ramp or \
+                 --v-min, or lower --v-max ({e})",
+                spec.v_max,
+                spec.v_min,
+                spec.settle + spec.v_max * t_ramp
+            ),
+        },
+        e => e.into(),
+    })?;
     Ok(c)
 }
 
