@@ -21,6 +21,7 @@ pub mod cli;
 pub mod contact;
 pub mod design;
 pub mod dynamics;
+pub mod fft;
 pub mod geometry;
 pub mod lane;
 pub mod layout;

@@ -392,16 +392,9 @@ pub const BAND_TAPER_HZ: f64 = 1.0;
 /// its length): gain 1 on [lo, hi] Hz, falling as a half cosine to 0 over
 /// [`BAND_TAPER_HZ`] outside either edge.
 pub fn band_pass(x: &[f64], fs: f64, lo: f64, hi: f64) -> Vec<f64> {
-    use rustfft::num_complex::Complex;
     let n = x.len();
-    let mean = x.iter().sum::<f64>() / n as f64;
     let m = (2 * n).next_power_of_two();
-    let mut buf = vec![Complex::new(0.0, 0.0); m];
-    for (b, v) in buf.iter_mut().zip(x) {
-        *b = Complex::new(v - mean, 0.0);
-    }
-    let mut planner = rustfft::FftPlannerScalar::new();
-    planner.plan_fft_forward(m).process(&mut buf);
+    let mut buf = centred_spectrum(x, m, |_| 1.0);
     let df = fs / m as f64;
     for (k, b) in buf.iter_mut().enumerate() {
         let f = if k <= m / 2 { k as f64 * df } else { (m - k) as f64 * df };
@@ -415,24 +408,30 @@ pub fn band_pass(x: &[f64], fs: f64, lo: f64, hi: f64) -> Vec<f64> {
         };
         *b *= gain;
     }
-    planner.plan_fft_inverse(m).process(&mut buf);
+    crate::fft::with_planner(|p| p.plan_fft_inverse(m).process(&mut buf));
     buf[..n].iter().map(|c| c.re / m as f64).collect()
+}
+
+/// The DFT of `x` less its mean, each sample times `weight(k)`, zero-padded to `m` points.
+fn centred_spectrum(x: &[f64], m: usize, weight: impl Fn(usize) -> f64) -> Vec<rustfft::num_complex::Complex<f64>> {
+    use rustfft::num_complex::Complex;
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let mut buf = vec![Complex::new(0.0, 0.0); m];
+    for (k, (b, v)) in buf.iter_mut().zip(x).enumerate() {
+        *b = Complex::new((v - mean) * weight(k), 0.0);
+    }
+    crate::fft::with_planner(|p| p.plan_fft_forward(m).process(&mut buf));
+    buf
 }
 
 /// The frequency (Hz) of the largest periodogram bin of `x` (mean removed, Hann window,
 /// zero-padded to at least 4× its length for a finer grid) within [f_min, f_max]; None
 /// when `x` is constant or no bin lies in the range.
 pub fn dominant_frequency(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
-    use rustfft::num_complex::Complex;
     let n = x.len();
-    let mean = x.iter().sum::<f64>() / n as f64;
     let m = (4 * n).next_power_of_two();
-    let mut buf = vec![Complex::new(0.0, 0.0); m];
-    for (k, v) in x.iter().enumerate() {
-        let hann = 0.5 - 0.5 * (2.0 * PI * k as f64 / (n as f64 - 1.0).max(1.0)).cos();
-        buf[k] = Complex::new((v - mean) * hann, 0.0);
-    }
-    rustfft::FftPlannerScalar::new().plan_fft_forward(m).process(&mut buf);
+    let hann = |k: usize| 0.5 - 0.5 * (2.0 * PI * k as f64 / (n as f64 - 1.0).max(1.0)).cos();
+    let buf = centred_spectrum(x, m, hann);
     let df = fs / m as f64;
     let (k0, k1) = ((f_min / df).ceil() as usize, ((f_max / df).floor() as usize).min(m / 2));
     let (mut best, mut at) = (0.0f64, None);

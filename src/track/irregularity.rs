@@ -438,17 +438,10 @@ fn fft_table(prof: &HarmonicProfile, m: usize, nodes: usize, h: f64) -> HermiteT
         z[n] += (cn + i * dn) * 0.5;
         z[m - n] += (cn.conj() + i * dn.conj()) * 0.5;
     }
-    FFT_PLANNER.with(|planner| planner.borrow_mut().plan_fft_inverse(m).process(&mut z));
+    crate::fft::with_planner(|planner| planner.plan_fft_inverse(m).process(&mut z));
     let value = (0..nodes).map(|k| z[k % m].re).collect();
     let slope = (0..nodes).map(|k| z[k % m].im).collect();
     HermiteTable::new(0.0, h, value, slope)
-}
-
-thread_local! {
-    /// One scalar planner per thread: plans (twiddles) are cached per size, so building many
-    /// realisations of one size plans once.
-    static FFT_PLANNER: std::cell::RefCell<rustfft::FftPlannerScalar<f64>> =
-        std::cell::RefCell::new(rustfft::FftPlannerScalar::new());
 }
 
 /// Node count of a grid of spacing h covering [0, length]: `ceil(length/h) + 1`, at least 2.
