@@ -229,7 +229,8 @@ pub fn row_json(columns: &[String], r: &Row) -> Value {
         "safety_limit": num(r.safety_limit), "status": r.status(),
         "max_lateral_displacement": num(r.max_lateral_displacement),
         "flange_contact_fraction": num(r.flange_contact_fraction), "peak_flange_force": num(r.peak_flange_force),
-        "instability_rms": num(r.instability_rms), "max_y_over_q": num(r.max_y_over_q), "nadal_limit": num(r.nadal_limit)})
+        "instability_rms": num(r.instability_rms), "instability_limit": num(0.5 * r.safety_limit),
+        "max_y_over_q": num(r.max_y_over_q), "nadal_limit": num(r.nadal_limit)})
 }
 
 /// Writes a study file row by row (streaming: nothing is kept).
