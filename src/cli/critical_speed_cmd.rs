@@ -120,8 +120,7 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
         Method::Ramp => {
             // Three ramps (a, a/2, a/4): the bar counts simulated seconds over all three.
             let mut total = 0.0;
-            for k in 0..3 {
-                let r = RampSpec { deceleration: a.ramp / f64::from(1 << k), ..ramp };
+            for r in ramp.rates() {
                 let c = ramp_candidate(&spec, &r, &base).map_err(cli_err)?;
                 total += c.steps() as f64 * c.params.integration.dt;
             }

@@ -192,6 +192,13 @@ pub struct RampSpec {
     pub envelope: f64,
 }
 
+impl RampSpec {
+    /// The three ramps of [`critical_speed_ramp`]: this deceleration, a half and a quarter.
+    pub fn rates(&self) -> [RampSpec; 3] {
+        [1.0, 0.5, 0.25].map(|f| RampSpec { deceleration: f * self.deceleration, ..*self })
+    }
+}
+
 impl Default for RampSpec {
     /// 0.5 m/s² and 50 m blocks: at 30 m/s a block spans 0.8 m/s of speed.
     fn default() -> Self {
@@ -267,12 +274,13 @@ pub fn critical_speed_ramp<T>(
 where
     T: FnMut(&Candidate, &mut dyn FnMut(&TraceRow)) -> Result<Outcome, SimError>,
 {
-    let rates = [ramp.deceleration, 0.5 * ramp.deceleration, 0.25 * ramp.deceleration];
+    let rates = ramp.rates();
     let mut runs = Vec::with_capacity(3);
-    for a in rates {
-        runs.push(one_ramp(spec, &RampSpec { deceleration: a, ..*ramp }, base, trace)?);
+    for r in &rates {
+        runs.push(one_ramp(spec, r, base, trace)?);
     }
-    let readings: Vec<(f64, Option<f64>)> = rates.iter().zip(&runs).map(|(&a, r)| (a, r.critical_speed)).collect();
+    let readings: Vec<(f64, Option<f64>)> =
+        rates.iter().zip(&runs).map(|(a, r)| (a.deceleration, r.critical_speed)).collect();
     // A ramp that still hunts at its end (or failed) read only the end of the ramp, not
     // where the hunting dies: then the result is that (stable_below None: lower v_min).
     if let Some(k) = runs.iter().position(|r| r.critical_speed.is_some() && r.stable_below.is_none()) {
