@@ -145,3 +145,46 @@ fn equivalent_conicity_of_the_benchmark_pair() {
     let l8 = equivalent_conicity(|y| tab.delta_r(y), 0.008);
     assert!(l8 > l3, "flange raises the conicity: {l8} vs {l3}");
 }
+
+/// The kernel's table is built at zero yaw (issue 10 asks for yaw "where it matters").
+/// This checks the premise: at the largest yaw angle the Table 4 runs reach (4.2 mrad, P5
+/// at 25 m/s; `results/profile/README.md`), rounded up to 5 mrad, the rigid geometry moves
+/// by less than a quarter of the table's node spacing would move it. Per node, the change
+/// of each wheelset quantity with yaw is compared with its change over 0.1 mm of shift
+/// (the slope at that node); where a quantity is flat, small absolute floors apply
+/// (1 µm, 1e-3 rad, 1e-6 rad of roll: below what the kernel resolves at the centre).
+/// Measured: at most 0.64 of that bound (the contact angle at the flange root, 6.4 mm); at
+/// 20 mrad the same check fails by 8–10× (the flange start moves by more than a node), so
+/// yaw would matter there, at angles of attack these runs do not reach.
+#[test]
+fn yaw_within_the_runs_range_moves_the_geometry_less_than_a_quarter_node() {
+    use bogieopt::geometry::table::{DELTA_LEFT, DELTA_RIGHT, ROLL, R_LEFT, R_RIGHT, Z};
+    let pair = benchmark_pair();
+    let flat = GeometryTable::build(&pair, 0.012, 1e-4, 0.0).unwrap();
+    let yawed = GeometryTable::build(&pair, 0.012, 1e-4, 0.005).unwrap();
+    let fields = [
+        (ROLL, 1e-6, "roll"),
+        (Z, 1e-6, "z"),
+        (R_LEFT, 1e-6, "r_left"),
+        (R_RIGHT, 1e-6, "r_right"),
+        (DELTA_LEFT, 1e-3, "delta_left"),
+        (DELTA_RIGHT, 1e-3, "delta_right"),
+    ];
+    for (f, floor, name) in fields {
+        let mut worst = (0.0f64, 0usize);
+        for k in 1..flat.n - 1 {
+            let slope = (flat.at(k + 1, f) - flat.at(k - 1, f)).abs() / 2.0;
+            let change = (yawed.at(k, f) - flat.at(k, f)).abs();
+            let ratio = change / (slope / 4.0 + floor);
+            if ratio > worst.0 {
+                worst = (ratio, k);
+            }
+        }
+        assert!(
+            worst.0 < 1.0,
+            "{name}: yaw 5 mrad moves it {:.2}× the bound at {:.2} mm",
+            worst.0,
+            flat.node_y(worst.1) * 1e3
+        );
+    }
+}

@@ -36,7 +36,7 @@ fn accel(
     st: &State<f64>,
 ) -> ([f64; 5], bogieopt::dynamics::Outputs<f64>) {
     let ml = ModelLanes::<f64>::gather(std::slice::from_ref(m));
-    let (d, out) = rhs(&ml, g, Some(t), &IDEAL, st);
+    let (d, out) = rhs(&ml, g, Some(&mut t.lookup()), &IDEAL, st);
     (d.v, out)
 }
 

@@ -8,7 +8,7 @@ pub mod rk4;
 pub mod steady;
 
 pub use model::{ModelLanes, ModelScalars};
-pub use profile::ProfileTable;
+pub use profile::{Lookup, ProfileTable};
 pub use rhs::{rhs, Outputs, TrackSample};
 pub use rk4::{rk4_step, TrackSource};
 

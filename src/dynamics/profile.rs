@@ -76,57 +76,173 @@ pub struct ProfileTable {
     pub flange_angle: f64,
 }
 
-/// Where lanes sit in a [`ProfileTable`]: the lower node of each lane and the weight of
-/// the upper one.
+/// Where lanes sit in a [`ProfileTable`]: the weight of the upper node per lane (the
+/// nodes themselves are held by the [`Lookup`] that located them).
 #[derive(Clone, Copy, Debug)]
 pub struct Located<L: Lane> {
-    pub k: [usize; 16],
     pub w: L,
 }
 
-impl ProfileTable {
+/// A chunk's view of a [`ProfileTable`]: the two table rows around each lane's shift, held
+/// as lane values (`lo[f]`, `hi[f]`: field `f` at the lower and upper node of every lane)
+/// and kept across RK4 stages and steps. A lane's shift moves by about a tenth of the node
+/// spacing per step, so most stages find every lane on the node it had and sample with
+/// vector loads only; a lane that moved to another node has its two rows copied in
+/// (all fields, scalar), instead of gathering every field of every lane per stage
+/// (two scalar loads per lane per field: most of the lookup's cost with 8–16 lanes).
+/// The values are exactly those of the table rounded to the lane's precision, so the
+/// results are the same bits as a lookup without the rows.
+#[derive(Clone, Debug)]
+pub struct Lookup<'a, L: Lane> {
+    table: &'a ProfileTable,
+    /// Lower node held per lane; `usize::MAX`: none yet.
+    k: [usize; 16],
+    lo: [L; FIELDS],
+    hi: [L; FIELDS],
+}
+
+impl<'a, L: Lane> Lookup<'a, L> {
+    /// The table this lookup samples.
+    #[inline(always)]
+    pub fn table(&self) -> &'a ProfileTable {
+        self.table
+    }
+
     /// Node and weight for shift `u` per lane: `x = clamp((u − y0) inv_dy, 0, n − 1)`,
     /// `k = min(floor x, n − 2)`, `w = x − k` (computed per lane in f64; a NaN shift
-    /// lands on node 0 and the NaN state fails the lane anyway).
+    /// lands on node 0 and the NaN state fails the lane anyway). Lanes now on another node
+    /// than the one held get its rows.
     #[inline(always)]
-    pub fn locate<L: Lane>(&self, u: L) -> Located<L> {
-        let mut k = [0usize; 16];
+    pub fn locate(&mut self, u: L) -> Located<L> {
+        let t = self.table;
         let mut w = [0.0f64; 16];
-        let top = (self.n - 1) as f64;
+        let top = (t.n - 1) as f64;
         for l in 0..L::WIDTH {
-            let x = ((u.extract(l) - self.y0) * self.inv_dy).clamp(0.0, top);
+            let x = ((u.extract(l) - t.y0) * t.inv_dy).clamp(0.0, top);
             let x = if x.is_nan() { 0.0 } else { x };
-            let kl = (x as usize).min(self.n - 2);
-            k[l] = kl;
+            let kl = (x as usize).min(t.n - 2);
             w[l] = x - kl as f64;
+            if kl != self.k[l] {
+                self.k[l] = kl;
+                let rows = &t.fields[kl * FIELDS..(kl + 2) * FIELDS];
+                for f in 0..FIELDS {
+                    self.lo[f].set(l, rows[f]);
+                    self.hi[f].set(l, rows[FIELDS + f]);
+                }
+            }
         }
-        Located { k, w: L::from_fn(|l| w[l]) }
+        Located { w: L::from_fn(|l| w[l]) }
     }
 
     /// Field `f` at the located shifts and its slope d/du: `v = lo + (hi − lo) w`,
     /// `dv/du = (hi − lo) inv_dy`.
     #[inline(always)]
-    pub fn sample<L: Lane>(&self, at: &Located<L>, f: usize) -> (L, L) {
-        let lo = L::from_fn(|l| self.fields[at.k[l] * FIELDS + f]);
-        let hi = L::from_fn(|l| self.fields[(at.k[l] + 1) * FIELDS + f]);
+    pub fn sample(&self, at: &Located<L>, f: usize) -> (L, L) {
+        let (lo, hi) = (self.lo[f], self.hi[f]);
         let d = hi - lo;
-        (lo + d * at.w, d * L::splat(self.inv_dy))
+        (lo + d * at.w, d * L::splat(self.table.inv_dy))
     }
 
     /// Field `f` at the located shifts (value only).
     #[inline(always)]
-    pub fn value<L: Lane>(&self, at: &Located<L>, f: usize) -> L {
+    pub fn value(&self, at: &Located<L>, f: usize) -> L {
         self.sample(at, f).0
+    }
+}
+
+impl ProfileTable {
+    /// A lookup holding no rows yet (the step loop makes one per chunk and run).
+    #[inline(always)]
+    pub fn lookup<L: Lane>(&self) -> Lookup<'_, L> {
+        Lookup { table: self, k: [usize::MAX; 16], lo: [L::zero(); FIELDS], hi: [L::zero(); FIELDS] }
     }
 
     /// Field `f` at shift `u` (host side, f64).
     pub fn at(&self, f: usize, u: f64) -> f64 {
-        self.value(&self.locate(u), f)
+        let mut lk = self.lookup::<f64>();
+        let at = lk.locate(u);
+        lk.value(&at, f)
     }
 
     /// Nadal's limit `(tan δ − μ)/(1 + μ tan δ)` at the steepest flange angle.
     pub fn nadal_limit(&self, mu: f64) -> f64 {
         let t = self.flange_angle.tan();
         (t - mu) / (1.0 + mu * t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lane::simd::{F32x16, F64x8};
+
+    /// A synthetic table: field f at node k is sin(0.7 f + 0.37 k) (no two rows alike).
+    fn table() -> ProfileTable {
+        let n = 41;
+        let fields = (0..n * FIELDS).map(|i| (0.7 * (i % FIELDS) as f64 + 0.37 * (i / FIELDS) as f64).sin()).collect();
+        ProfileTable {
+            y0: -0.002,
+            inv_dy: 1e4,
+            n,
+            fields,
+            r_centre: 0.46,
+            flange_start: 0.0015,
+            climb: 0.002,
+            flange_angle: 1.0,
+        }
+    }
+
+    /// Linear interpolation of field `f` at shift `u` in precision `T`, written out from
+    /// the layout (the same operations the lookup documents), per lane.
+    fn expected<T: Lane>(t: &ProfileTable, f: usize, u: f64) -> (f64, f64) {
+        // The shift as a lane of precision T holds it.
+        let u = T::splat(u).extract(0);
+        let x = ((u - t.y0) * t.inv_dy).clamp(0.0, (t.n - 1) as f64);
+        let k = (x as usize).min(t.n - 2);
+        let (lo, hi) = (T::splat(t.fields[k * FIELDS + f]), T::splat(t.fields[(k + 1) * FIELDS + f]));
+        let d = hi - lo;
+        ((lo + d * T::splat(x - k as f64)).extract(0), (d * T::splat(t.inv_dy)).extract(0))
+    }
+
+    /// Lanes wander across nodes (each its own way, some standing still, some leaving the
+    /// table at both ends) while one lookup keeps its rows: every stage's value and slope
+    /// equal the interpolation of the table written out per lane, bit for bit, in both
+    /// precisions — the rows held never go stale.
+    fn held_rows_stay_exact<L: Lane, T: Lane>() {
+        let t = table();
+        let mut lk = t.lookup::<L>();
+        let mut u = [0.0f64; 16];
+        for step in 0..400 {
+            for (l, ul) in u.iter_mut().enumerate().take(L::WIDTH) {
+                // Speeds from standing (lane 0) to 3 nodes per step; the range overshoots
+                // the table's ±2 mm.
+                let rate = 3e-4 * l as f64 / L::WIDTH as f64;
+                *ul = 2.6e-3 * (rate * step as f64 * 37.0 + l as f64).sin();
+            }
+            let at = lk.locate(L::from_fn(|l| u[l]));
+            for f in [Z0, PHI0, slot(0, 0, q::GAP), slot(1, 1, q::L3), FIELDS - 1] {
+                let (v, dv) = lk.sample(&at, f);
+                for (l, &ul) in u.iter().enumerate().take(L::WIDTH) {
+                    let (ev, edv) = expected::<T>(&t, f, ul);
+                    assert_eq!((v.extract(l), dv.extract(l)), (ev, edv), "step {step}, lane {l}, field {f}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn held_rows_stay_exact_f64x8() {
+        held_rows_stay_exact::<F64x8, f64>();
+    }
+
+    #[test]
+    fn held_rows_stay_exact_f32x16() {
+        held_rows_stay_exact::<F32x16, f32>();
+    }
+
+    #[test]
+    fn held_rows_stay_exact_scalar() {
+        held_rows_stay_exact::<f64, f64>();
+        held_rows_stay_exact::<f32, f32>();
     }
 }

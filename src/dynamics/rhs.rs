@@ -4,7 +4,7 @@
 //! nominal contact point at (0, σ a0, −r0) from the wheelset centre, contact normal on the
 //! wheel n_i = (0, −σ sin δ0, cos δ0), contact lateral axis (0, cos δ0, σ sin δ0).
 
-use super::profile::{q as pq, slot, ProfileTable, PHI0, Z0};
+use super::profile::{q as pq, slot, Lookup, PHI0, Z0};
 use super::{ModelLanes, State, PHI, PSI, X, Y, Z};
 use crate::contact::fastsim::{fastsim, wear_number, CreepForces, Grid, TangentialProblem};
 use crate::lane::Lane;
@@ -58,13 +58,13 @@ fn y_over_q<L: Lane>(m: &ModelLanes<L>, s: L, fy: L, fz: L) -> L {
 const SIGMA: [f64; 2] = [1.0, -1.0];
 
 /// Time derivative of `st` at arc position s = V t + x, and the outputs at that state.
-/// `geo`: the `profile` geometry's table (one per batch, so the branch is the same for
-/// every lane); `None` for the paper and conicity geometries.
+/// `geo`: the chunk's lookup in the `profile` geometry's table (one table per batch, so
+/// the branch is the same for every lane); `None` for the paper and conicity geometries.
 #[inline(always)]
 pub fn rhs<L: Lane>(
     m: &ModelLanes<L>,
     grid: &Grid,
-    geo: Option<&ProfileTable>,
+    geo: Option<&mut Lookup<'_, L>>,
     tr: &TrackSample<L>,
     st: &State<L>,
 ) -> (State<L>, Outputs<L>) {
@@ -140,7 +140,7 @@ pub fn rhs<L: Lane>(
 fn profile_wheels<L: Lane>(
     m: &ModelLanes<L>,
     grid: &Grid,
-    t: &ProfileTable,
+    t: &mut Lookup<'_, L>,
     tr: &TrackSample<L>,
     st: &State<L>,
     u: L,
@@ -154,8 +154,8 @@ fn profile_wheels<L: Lane>(
     let v = m.speed;
     let kappa = m.curvature;
     let yaw_rate_track = kappa * v * m.cos_cant;
-    // Fields are sampled where they are used, so a flange slot that no lane touches costs
-    // three lookups (gap, angle, arm), not eleven.
+    // The rows under every lane are held by the lookup (refreshed for lanes that moved to
+    // another node); fields are interpolated where they are used.
     let at = t.locate(u);
     let (z0, dz0) = t.sample(&at, Z0);
     let (phi0, dphi0) = t.sample(&at, PHI0);
@@ -197,7 +197,7 @@ fn profile_wheels<L: Lane>(
         let pen = (approach - lift) * cos;
         touch[j] = pen.gt(zero);
         if region == 1 {
-            out.flange_overlap[i] = s * u - L::splat(t.flange_start);
+            out.flange_overlap[i] = s * u - L::splat(t.table().flange_start);
             // The flange's FASTSIM only where some lane touches there (a uniform branch).
             if !L::any(touch[j]) {
                 solve[j] = false;

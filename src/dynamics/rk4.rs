@@ -1,6 +1,6 @@
 //! Classical fixed-step RK4, all lanes in lockstep.
 
-use super::{rhs, ModelLanes, Outputs, ProfileTable, State, TrackSample};
+use super::{rhs, Lookup, ModelLanes, Outputs, State, TrackSample};
 use crate::contact::fastsim::Grid;
 use crate::lane::Lane;
 
@@ -22,7 +22,7 @@ pub trait TrackSource<L: Lane> {
 pub fn rk4_step<L: Lane>(
     m: &ModelLanes<L>,
     grid: &Grid,
-    geo: Option<&ProfileTable>,
+    mut geo: Option<&mut Lookup<'_, L>>,
     st: &State<L>,
     dt: f64,
     track: &mut impl TrackSource<L>,
@@ -35,7 +35,7 @@ pub fn rk4_step<L: Lane>(
     let mut first: Option<Outputs<L>> = None;
     for s in 0..4 {
         let stage = if s == 0 { *st } else { st.axpy(L::splat(C[s] * dt), &k_prev) };
-        let (k, out) = rhs(m, grid, geo, &track.sample(C[s] * dt, stage.q[0]), &stage);
+        let (k, out) = rhs(m, grid, geo.as_deref_mut(), &track.sample(C[s] * dt, stage.q[0]), &stage);
         if s == 0 {
             first = Some(out);
             sum = k;

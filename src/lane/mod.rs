@@ -54,6 +54,8 @@ pub trait Lane:
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
     /// Lane `i` as f64.
     fn extract(self, i: usize) -> f64;
+    /// Sets lane `i` to `v` rounded to the lane's precision (as [`Lane::from_fn`] does).
+    fn set(&mut self, i: usize, v: f64);
     /// Applies a scalar f64 function per lane (used for `cbrt`, never in the cell loop).
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -159,6 +161,10 @@ macro_rules! scalar_lane {
             #[inline(always)]
             fn extract(self, _i: usize) -> f64 {
                 self as f64
+            }
+            #[inline(always)]
+            fn set(&mut self, _i: usize, v: f64) {
+                *self = v as $t;
             }
             #[inline(always)]
             fn sqrt(self) -> Self {

@@ -123,6 +123,10 @@ macro_rules! simd_lane {
                 self.0[i] as f64
             }
             #[inline(always)]
+            fn set(&mut self, i: usize, v: f64) {
+                self.0[i] = v as $t;
+            }
+            #[inline(always)]
             fn sqrt(self) -> Self {
                 let mut r = self.0;
                 for v in r.iter_mut() {

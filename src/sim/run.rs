@@ -48,7 +48,7 @@ pub fn run_steps<L: Lane>(
     let w = L::WIDTH;
     assert!(base + w <= batch.padded && batch.width == w, "chunk beyond the batch or of another width");
     let (dt, record_every, grid, pad) = (batch.dt, batch.record_every, &batch.grid, batch.padded);
-    let geo = batch.profile.as_deref();
+    let mut lookup = batch.profile.as_deref().map(|t| t.lookup::<L>());
     let m = ModelLanes::<L>::load(&batch.model, pad, base);
     let ld = |k: usize| L::from_fn(|l| buf.state[k * w + l]);
     let mut st = State::<L>::zero();
@@ -97,7 +97,7 @@ pub fn run_steps<L: Lane>(
         let t = n as f64 * dt;
         let mut track = ChunkTrack { batch, tables: &tables, speed: &speed, t };
         let ms = if ramped { m.at_time(t) } else { m };
-        let (next, out) = rk4_step(&ms, grid, geo, &st, dt, &mut track);
+        let (next, out) = rk4_step(&ms, grid, lookup.as_mut(), &st, dt, &mut track);
         let in_window = L::and(active, L::and(nf.ge(n0), nf.lt(n1)));
         acc.add(in_window, &out, st.q[Y]);
         sy_block += L::select(active, out.sum_y, zero);
