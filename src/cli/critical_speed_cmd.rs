@@ -212,7 +212,9 @@ pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
     if let Some(dir) = &a.plots {
         let title =
             format!("Hunting of a wheelset disturbed by {} mm ({}, {})", a.disturbance * 1e3, a.scenario, a.geometry);
-        write_chart(dir, "critical_speed", crate::report::study_plots::critical_speed(&r, a.threshold, &title))?;
+        let envelope = (a.method == Method::Ramp).then_some(a.envelope);
+        let chart = crate::report::study_plots::critical_speed(&r, a.threshold, envelope, &title);
+        write_chart(dir, "critical_speed", chart)?;
     }
     Ok(())
 }

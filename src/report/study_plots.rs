@@ -417,7 +417,8 @@ pub fn convergence(points: &[RunningPoint], title: &str, y_desc: &str) -> Result
     render(&Conv(points, title, y_desc))
 }
 
-struct Hunting<'a>(&'a crate::study::critical::Critical, f64, &'a str);
+/// The result, the threshold (m), the title and the ramp's envelope block (m; None: grid).
+struct Hunting<'a>(&'a crate::study::critical::Critical, f64, &'a str, Option<f64>);
 
 impl Chart for Hunting<'_> {
     fn size(&self) -> (u32, u32) {
@@ -434,10 +435,16 @@ impl Chart for Hunting<'_> {
             .y_label_area_size(65)
             .build_cartesian_2d(v0..v1, 0.0..top * 1.05)
             .map_err(pe)?;
+        // The grid judges each constant speed after its settling run; the ramp's points are
+        // blocks of its slowest ramp, at their mean speed.
+        let y_desc = match self.3 {
+            None => "largest |y| after settling (mm)".to_string(),
+            Some(block) => format!("largest |y| per {block} m of the slowest ramp (mm)"),
+        };
         chart
             .configure_mesh()
             .x_desc("speed V (m/s)")
-            .y_desc("largest |y| after settling (mm)")
+            .y_desc(y_desc)
             .label_style((FONT, 12.0))
             .axis_desc_style((FONT, 14.0))
             .light_line_style(WHITE)
@@ -480,9 +487,15 @@ impl Chart for Hunting<'_> {
     }
 }
 
-/// Largest |y| after settling against speed, the threshold and the critical speed: (PNG, SVG).
-pub fn critical_speed(c: &crate::study::critical::Critical, threshold: f64, title: &str) -> Result<(Vec<u8>, String)> {
-    render(&Hunting(c, threshold, title))
+/// Largest |y| against speed (after settling, or per `envelope` m block of the slowest
+/// ramp: Some for the ramp method), the threshold (m) and the critical speed: (PNG, SVG).
+pub fn critical_speed(
+    c: &crate::study::critical::Critical,
+    threshold: f64,
+    envelope: Option<f64>,
+    title: &str,
+) -> Result<(Vec<u8>, String)> {
+    render(&Hunting(c, threshold, title, envelope))
 }
 
 #[cfg(test)]
@@ -524,5 +537,26 @@ mod tests {
         let c = crate::study::stats::convergence(&v, 20);
         let (_, svg) = convergence(&c, "c", "Γw (N)").unwrap();
         assert!(svg.contains("running mean"));
+        // The hunting chart's axis says what its points are: the grid's settled speeds or
+        // the ramp's blocks.
+        use crate::study::critical::{Critical, SpeedPoint};
+        let pt = |speed: f64, y: f64| SpeedPoint {
+            speed,
+            max_lateral: y,
+            flange_contact_fraction: 0.0,
+            hunting: y > 5e-4,
+            status: "ok".into(),
+        };
+        let mut r = Critical {
+            critical_speed: Some(30.0),
+            stable_below: Some(29.0),
+            points: vec![pt(20.0, 1e-4), pt(40.0, 2e-3)],
+            ramp_readings: Vec::new(),
+        };
+        let (_, svg) = critical_speed(&r, 5e-4, None, "g").unwrap();
+        assert!(svg.contains("after settling") && svg.contains("critical speed 30.00 m/s"));
+        r.ramp_readings = vec![(0.5, Some(30.0))];
+        let (_, svg) = critical_speed(&r, 5e-4, Some(50.0), "r").unwrap();
+        assert!(svg.contains("per 50 m of the slowest ramp") && !svg.contains("after settling"));
     }
 }
