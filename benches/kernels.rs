@@ -8,6 +8,9 @@
 //!
 //! `testbank` runs the regression testbank of `tests/data/regression/` end to end.
 //!
+//! `signal` times the host's per-lane finish on a 15 000-sample shift-force record: Γs
+//! against EN 14363's instability rms.
+//!
 //! `BOGIEOPT_BENCH_QUICK=1` (CI) shortens every measurement and skips the large batches.
 
 use bogieopt::batch::build::{build_batch, TrackCache};
@@ -194,5 +197,39 @@ fn bench_testbank(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_contact, bench_step, bench_geometry, bench_track, bench_testbank);
+/// The host's per-lane finish path on a shift-force record: Γs (Prud'homme's 2 m means
+/// and percentile) against EN 14363's instability rms (dominant frequency, FFT band-pass,
+/// sliding 100 m windows), on a 30 s record at the 2 ms record interval (15 000 samples:
+/// a 1.8 km run at 60 m/s), a 5 Hz hunting component over a slow wander and noise.
+fn bench_signal(c: &mut Criterion) {
+    use bogieopt::objectives::signal::{
+        band_pass, dominant_frequency, instability_rms, safety_objective, SafetySettings,
+    };
+    let (dt, v, n) = (0.002, 60.0, 15_000usize);
+    let x: Vec<f64> = (0..n)
+        .map(|k| {
+            let t = k as f64 * dt;
+            let noise = ((k * 7919 % 1009) as f64 / 1009.0 - 0.5) * 2e3;
+            8e3 * (2.0 * std::f64::consts::PI * 0.3 * t).sin()
+                + 3e3 * (2.0 * std::f64::consts::PI * 5.0 * t).sin()
+                + noise
+        })
+        .collect();
+    let s = SafetySettings::default();
+    let mut g = c.benchmark_group("signal");
+    g.sample_size(20).throughput(Throughput::Elements(n as u64));
+    if quick() {
+        g.measurement_time(Duration::from_secs(1)).warm_up_time(Duration::from_millis(200));
+    }
+    g.bench_function("safety_objective-15000", |b| b.iter(|| safety_objective(&x, dt, v, 2.0, 30.0, &s)));
+    g.bench_function("instability_rms-15000", |b| b.iter(|| instability_rms(&x, dt, v, 2.0, 30.0, &s)));
+    // Its two spectral parts: f0 from the 4x zero-padded periodogram of the window, and the
+    // band-pass of the whole record (forward and inverse FFT at 2x padding).
+    let fs = 1.0 / dt;
+    g.bench_function("dominant_frequency-14000", |b| b.iter(|| dominant_frequency(&x[1000..], fs, 2.5, 15.0)));
+    g.bench_function("band_pass-15000", |b| b.iter(|| band_pass(&x, fs, 3.0, 7.0)));
+    g.finish();
+}
+
+criterion_group!(benches, bench_contact, bench_step, bench_geometry, bench_track, bench_testbank, bench_signal);
 criterion_main!(benches);
