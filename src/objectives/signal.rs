@@ -414,11 +414,21 @@ pub fn band_pass(x: &[f64], fs: f64, lo: f64, hi: f64) -> Vec<f64> {
 
 /// The DFT of `x` less its mean, each sample times `weight(k)`, zero-padded to `m` points.
 fn centred_spectrum(x: &[f64], m: usize, weight: impl Fn(usize) -> f64) -> Vec<rustfft::num_complex::Complex<f64>> {
-    use rustfft::num_complex::Complex;
+    spectrum(&centred(x, weight), m)
+}
+
+/// `x` less its mean, each sample times `weight(k)`.
+fn centred(x: &[f64], weight: impl Fn(usize) -> f64) -> Vec<f64> {
     let mean = x.iter().sum::<f64>() / x.len() as f64;
+    x.iter().enumerate().map(|(k, v)| (v - mean) * weight(k)).collect()
+}
+
+/// The DFT of `y` zero-padded to `m` points.
+fn spectrum(y: &[f64], m: usize) -> Vec<rustfft::num_complex::Complex<f64>> {
+    use rustfft::num_complex::Complex;
     let mut buf = vec![Complex::new(0.0, 0.0); m];
-    for (k, (b, v)) in buf.iter_mut().zip(x).enumerate() {
-        *b = Complex::new((v - mean) * weight(k), 0.0);
+    for (b, v) in buf.iter_mut().zip(y) {
+        *b = Complex::new(*v, 0.0);
     }
     crate::fft::with_planner(|p| p.plan_fft_forward(m).process(&mut buf));
     buf
@@ -427,11 +437,104 @@ fn centred_spectrum(x: &[f64], m: usize, weight: impl Fn(usize) -> f64) -> Vec<r
 /// The frequency (Hz) of the largest periodogram bin of `x` (mean removed, Hann window,
 /// zero-padded to at least 4× its length for a finer grid) within [f_min, f_max]; None
 /// when `x` is constant or no bin lies in the range.
+///
+/// The fine grid (m = 4 m1 points, m1 = the power of two ≥ n) is not transformed whole:
+/// its every 4th bin is the m1-point spectrum, so that coarse spectrum locates the peaks,
+/// and only the fine bins within half a coarse bin of a coarse bin holding at least a
+/// quarter of the coarse maximum are evaluated, as direct sums. The Hann window's
+/// scalloping between coarse bins loses at most 28 % of a line's power, so the fine
+/// maximum lies among them. Where more than [`REFINE_MAX_PEAKS`] coarse bins qualify
+/// (a broadband record) the whole fine grid is transformed ([`dominant_frequency_padded`],
+/// the definition). Both give the same bin (`tests` compare them on tones, pairs of tones
+/// and noise); this one in about a third of the time.
 pub fn dominant_frequency(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
     let n = x.len();
+    let m1 = n.next_power_of_two();
+    let m = 4 * m1; // = (4 n).next_power_of_two()
+    let df = fs / m as f64;
+    let (k0, k1) = (((f_min / df).ceil() as usize).max(1), ((f_max / df).floor() as usize).min(m / 2));
+    if n < 2 || k0 > k1 {
+        return None;
+    }
+    // The windowed samples, once: the coarse spectrum and the fine sums both use them.
+    let y = centred(x, hann_weight(n));
+    let coarse = spectrum(&y, m1);
+    // Coarse bin j stands for fine bins 4j − 2 ..= 4j + 2.
+    let (j0, j1) = ((k0 + 2) / 4, ((k1 + 2) / 4).min(m1 / 2));
+    let power = |j: usize| coarse[j].norm_sqr();
+    let top = (j0..=j1).map(power).fold(0.0f64, f64::max);
+    if top <= 0.0 {
+        return None;
+    }
+    let peaks: Vec<usize> = (j0..=j1).filter(|&j| power(j) >= 0.25 * top).collect();
+    if peaks.len() > REFINE_MAX_PEAKS {
+        return dominant_frequency_padded(x, fs, f_min, f_max);
+    }
+    let mut bins: Vec<usize> =
+        peaks.iter().flat_map(|&j| (4 * j).saturating_sub(2).max(k0)..=(4 * j + 2).min(k1)).collect();
+    bins.dedup(); // ascending; neighbouring peaks share their edge bins
+    let (mut best, mut at) = (0.0f64, None);
+    for group in bins.chunks(DFT_GROUP) {
+        for (&k, p) in group.iter().zip(dft_powers(&y, group, m)) {
+            if p > best {
+                best = p;
+                at = Some(k);
+            }
+        }
+    }
+    at.map(|k| k as f64 * df)
+}
+
+/// Bins summed side by side in one pass of [`dft_powers`].
+const DFT_GROUP: usize = 16;
+
+/// Coarse peaks above which [`dominant_frequency`] transforms the whole fine grid.
+pub const REFINE_MAX_PEAKS: usize = 6;
+
+/// The Hann window of length n as a weight per sample.
+fn hann_weight(n: usize) -> impl Fn(usize) -> f64 {
+    move |k: usize| 0.5 - 0.5 * (2.0 * PI * k as f64 / (n as f64 - 1.0).max(1.0)).cos()
+}
+
+/// |Σ_t y_t e^{−2πi k t / m}|² for each bin k of `ks` (at most [`DFT_GROUP`]), in one
+/// pass over y: per bin a phasor advanced by a fixed rotation and re-set from the exact
+/// angle 2π ((k t) mod m) / m every 256 samples, so that its rounding stays near that of
+/// one sine. The bins' chains are independent (side by side for the pipeline; each bin's
+/// operations, and so its bits, are those of summing it alone).
+fn dft_powers(y: &[f64], ks: &[usize], m: usize) -> [f64; DFT_GROUP] {
+    let g = ks.len();
+    assert!(g <= DFT_GROUP);
+    let angle = |k: usize, t: usize| -2.0 * PI * ((k as u128 * t as u128) % m as u128) as f64 / m as f64;
+    let (mut rs, mut rc) = ([0.0; DFT_GROUP], [1.0; DFT_GROUP]);
+    for (i, &k) in ks.iter().enumerate() {
+        (rs[i], rc[i]) = angle(k, 1).sin_cos();
+    }
+    let (mut re, mut im) = ([0.0; DFT_GROUP], [0.0; DFT_GROUP]);
+    for (b, block) in y.chunks(256).enumerate() {
+        let (mut ps, mut pc) = ([0.0; DFT_GROUP], [0.0; DFT_GROUP]);
+        for (i, &k) in ks.iter().enumerate() {
+            (ps[i], pc[i]) = angle(k, b * 256).sin_cos();
+        }
+        for v in block {
+            for i in 0..DFT_GROUP {
+                re[i] += v * pc[i];
+                im[i] += v * ps[i];
+                (pc[i], ps[i]) = (pc[i] * rc[i] - ps[i] * rs[i], pc[i] * rs[i] + ps[i] * rc[i]);
+            }
+        }
+    }
+    let mut out = [0.0; DFT_GROUP];
+    for i in 0..g {
+        out[i] = re[i] * re[i] + im[i] * im[i];
+    }
+    out
+}
+
+/// [`dominant_frequency`] by its definition: the whole 4×-padded periodogram.
+pub fn dominant_frequency_padded(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
+    let n = x.len();
     let m = (4 * n).next_power_of_two();
-    let hann = |k: usize| 0.5 - 0.5 * (2.0 * PI * k as f64 / (n as f64 - 1.0).max(1.0)).cos();
-    let buf = centred_spectrum(x, m, hann);
+    let buf = centred_spectrum(x, m, hann_weight(n));
     let df = fs / m as f64;
     let (k0, k1) = ((f_min / df).ceil() as usize, ((f_max / df).floor() as usize).min(m / 2));
     let (mut best, mut at) = (0.0f64, None);
@@ -545,6 +648,63 @@ mod tests {
         let mut bad = x.clone();
         bad[100] = f64::NAN;
         assert!(instability_rms(&bad, dt, v, 1.0, 9.0, &s).is_nan());
+    }
+
+    /// The coarse-then-fine search picks the same bin as the whole 4×-padded periodogram
+    /// (the definition), bit for bit: on single tones anywhere in and around the band
+    /// (between bins, near the band edges, below and above it), on pairs of tones of
+    /// comparable power, on hunting-like records (a line over a slow wander and noise)
+    /// and on white noise (the broadband fallback); lengths from a few hundred samples to
+    /// a 30 s record, powers of two and not.
+    #[test]
+    fn refined_dominant_frequency_is_the_padded_one() {
+        let fs = 500.0;
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut refined, mut fallback) = (0, 0);
+        for case in 0..240 {
+            let n: usize = [300, 1024, 1777, 4096, 5000, 14_000][case % 6];
+            let f1 = 1.0 + 17.0 * rnd();
+            let f2 = 1.0 + 17.0 * rnd();
+            let (a1, a2, noise) = match case % 4 {
+                0 => (1.0, 0.0, 0.0),
+                1 => (1.0, 0.5 + 0.5 * rnd(), 0.0),
+                2 => (3e3, 0.0, 2e3),
+                _ => (0.0, 0.0, 1.0),
+            };
+            let (p1, p2) = (6.3 * rnd(), 6.3 * rnd());
+            let x: Vec<f64> = (0..n)
+                .map(|k| {
+                    let t = k as f64 / fs;
+                    a1 * (2.0 * PI * f1 * t + p1).sin()
+                        + a2 * (2.0 * PI * f2 * t + p2).sin()
+                        + 8e3 * (case % 4 == 2) as u8 as f64 * (2.0 * PI * 0.3 * t).sin()
+                        + noise * (rnd() - 0.5)
+                })
+                .collect();
+            let got = dominant_frequency(&x, fs, 2.5, 15.0);
+            let want = dominant_frequency_padded(&x, fs, 2.5, 15.0);
+            assert_eq!(
+                got.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "case {case}: n {n}, f {f1} {f2}: {got:?} vs {want:?}"
+            );
+            let m1 = n.next_power_of_two();
+            let coarse = centred_spectrum(&x, m1, hann_weight(n));
+            let band =
+                (((2.5 * m1 as f64 / fs) as usize)..=((15.0 * m1 as f64 / fs) as usize)).map(|j| coarse[j].norm_sqr());
+            let top = band.clone().fold(0.0f64, f64::max);
+            if band.filter(|&p| p >= 0.25 * top).count() > REFINE_MAX_PEAKS {
+                fallback += 1;
+            } else {
+                refined += 1;
+            }
+        }
+        // Both paths were taken (noise takes the fallback, lines the refinement).
+        assert!(refined >= 150 && fallback >= 30, "refined {refined}, fallback {fallback}");
     }
 
     /// The sliding windows find the worst 100 m: an oscillation whose amplitude doubles
