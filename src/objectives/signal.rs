@@ -441,12 +441,13 @@ fn spectrum(y: &[f64], m: usize) -> Vec<rustfft::num_complex::Complex<f64>> {
 /// The fine grid (m = 4 m1 points, m1 = the power of two ≥ n) is not transformed whole:
 /// its every 4th bin is the m1-point spectrum, so that coarse spectrum locates the peaks,
 /// and only the fine bins within half a coarse bin of a coarse bin holding at least a
-/// quarter of the coarse maximum are evaluated, as direct sums. The Hann window's
-/// scalloping between coarse bins loses at most 28 % of a line's power, so the fine
-/// maximum lies among them. Where more than [`REFINE_MAX_PEAKS`] coarse bins qualify
-/// (a broadband record) the whole fine grid is transformed ([`dominant_frequency_padded`],
-/// the definition). Both give the same bin (`tests` compare them on tones, pairs of tones
-/// and noise); this one in about a third of the time.
+/// quarter of the coarse maximum are evaluated, as direct sums. For a spectral line the
+/// Hann window's scalloping between coarse bins loses at most 28 % of its power, so the
+/// fine maximum lies among them (a heuristic for other spectra, which `tests` check on
+/// pairs of close tones and noise). Where more than [`REFINE_MAX_PEAKS`] coarse bins
+/// qualify (a broadband record) the whole fine grid is transformed
+/// ([`dominant_frequency_padded`], the definition). Both give the same bin; this one in
+/// about half the time (`benches/kernels.rs`, group `signal`).
 pub fn dominant_frequency(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
     let n = x.len();
     let m1 = n.next_power_of_two();
