@@ -449,41 +449,63 @@ fn spectrum(y: &[f64], m: usize) -> Vec<rustfft::num_complex::Complex<f64>> {
 /// ([`dominant_frequency_padded`], the definition). Both give the same bin; this one in
 /// about half the time (`benches/kernels.rs`, group `signal`).
 pub fn dominant_frequency(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
-    let n = x.len();
-    let m1 = n.next_power_of_two();
-    let m = 4 * m1; // = (4 n).next_power_of_two()
-    let df = fs / m as f64;
-    let (k0, k1) = (((f_min / df).ceil() as usize).max(1), ((f_max / df).floor() as usize).min(m / 2));
-    if n < 2 || k0 > k1 {
-        return None;
-    }
-    // The windowed samples, once: the coarse spectrum and the fine sums both use them.
-    let y = centred(x, hann_weight(n));
-    let coarse = spectrum(&y, m1);
-    // Coarse bin j stands for fine bins 4j − 2 ..= 4j + 2.
-    let (j0, j1) = ((k0 + 2) / 4, ((k1 + 2) / 4).min(m1 / 2));
-    let power = |j: usize| coarse[j].norm_sqr();
-    let top = (j0..=j1).map(power).fold(0.0f64, f64::max);
-    if top <= 0.0 {
-        return None;
-    }
-    let peaks: Vec<usize> = (j0..=j1).filter(|&j| power(j) >= 0.25 * top).collect();
+    let g = FineGrid::new(x.len(), fs, f_min, f_max)?;
+    // The windowed samples, once: the coarse spectrum, the fine sums and the fallback use them.
+    let y = centred(x, hann_weight(x.len()));
+    let peaks = coarse_peaks(&y, &g)?;
     if peaks.len() > REFINE_MAX_PEAKS {
-        return dominant_frequency_padded(x, fs, f_min, f_max);
+        return padded_peak(&y, &g);
     }
     let mut bins: Vec<usize> =
-        peaks.iter().flat_map(|&j| (4 * j).saturating_sub(2).max(k0)..=(4 * j + 2).min(k1)).collect();
+        peaks.iter().flat_map(|&j| (4 * j).saturating_sub(2).max(g.k0)..=(4 * j + 2).min(g.k1)).collect();
     bins.dedup(); // ascending; neighbouring peaks share their edge bins
+    let powers = bins.chunks(DFT_GROUP).flat_map(|group| group.iter().copied().zip(dft_powers(&y, group, g.m)));
+    strongest(powers).map(|k| k as f64 * g.df)
+}
+
+/// The fine grid of the dominant-frequency search over n samples: m = 4 m1 points (m1 the
+/// power of two ≥ n, so m = (4 n).next_power_of_two()), bins of df Hz, and the bins
+/// [k0, k1] within [f_min, f_max] (bin 0 excluded).
+struct FineGrid {
+    m1: usize,
+    m: usize,
+    df: f64,
+    k0: usize,
+    k1: usize,
+}
+
+impl FineGrid {
+    /// None when n < 2 or no bin lies in [f_min, f_max].
+    fn new(n: usize, fs: f64, f_min: f64, f_max: f64) -> Option<FineGrid> {
+        let m1 = n.next_power_of_two();
+        let m = 4 * m1;
+        let df = fs / m as f64;
+        let (k0, k1) = (((f_min / df).ceil() as usize).max(1), ((f_max / df).floor() as usize).min(m / 2));
+        (n >= 2 && k0 <= k1).then_some(FineGrid { m1, m, df, k0, k1 })
+    }
+}
+
+/// The coarse bins (the m1-point spectrum of the windowed samples `y`; coarse bin j stands
+/// for fine bins 4j − 2 ..= 4j + 2) over the grid's band holding at least a quarter of the
+/// band's coarse maximum; None when the band holds no power.
+fn coarse_peaks(y: &[f64], g: &FineGrid) -> Option<Vec<usize>> {
+    let coarse = spectrum(y, g.m1);
+    let (j0, j1) = ((g.k0 + 2) / 4, ((g.k1 + 2) / 4).min(g.m1 / 2));
+    let power = |j: usize| coarse[j].norm_sqr();
+    let top = (j0..=j1).map(power).fold(0.0f64, f64::max);
+    (top > 0.0).then(|| (j0..=j1).filter(|&j| power(j) >= 0.25 * top).collect())
+}
+
+/// The bin of the largest power among `(bin, power)` (the first of equals; none above 0: None).
+fn strongest(bins: impl Iterator<Item = (usize, f64)>) -> Option<usize> {
     let (mut best, mut at) = (0.0f64, None);
-    for group in bins.chunks(DFT_GROUP) {
-        for (&k, p) in group.iter().zip(dft_powers(&y, group, m)) {
-            if p > best {
-                best = p;
-                at = Some(k);
-            }
+    for (k, p) in bins {
+        if p > best {
+            best = p;
+            at = Some(k);
         }
     }
-    at.map(|k| k as f64 * df)
+    at
 }
 
 /// Bins summed side by side in one pass of [`dft_powers`].
@@ -533,20 +555,15 @@ fn dft_powers(y: &[f64], ks: &[usize], m: usize) -> [f64; DFT_GROUP] {
 
 /// [`dominant_frequency`] by its definition: the whole 4×-padded periodogram.
 pub fn dominant_frequency_padded(x: &[f64], fs: f64, f_min: f64, f_max: f64) -> Option<f64> {
-    let n = x.len();
-    let m = (4 * n).next_power_of_two();
-    let buf = centred_spectrum(x, m, hann_weight(n));
-    let df = fs / m as f64;
-    let (k0, k1) = ((f_min / df).ceil() as usize, ((f_max / df).floor() as usize).min(m / 2));
-    let (mut best, mut at) = (0.0f64, None);
-    for (k, c) in buf.iter().enumerate().take(k1 + 1).skip(k0.max(1)) {
-        let p = c.norm_sqr();
-        if p > best {
-            best = p;
-            at = Some(k);
-        }
-    }
-    at.map(|k| k as f64 * df)
+    let g = FineGrid::new(x.len(), fs, f_min, f_max)?;
+    padded_peak(&centred(x, hann_weight(x.len())), &g)
+}
+
+/// The frequency of the largest bin of the grid's band in the m-point spectrum of the
+/// windowed samples `y`.
+fn padded_peak(y: &[f64], g: &FineGrid) -> Option<f64> {
+    let buf = spectrum(y, g.m);
+    strongest((g.k0..=g.k1).map(|k| (k, buf[k].norm_sqr()))).map(|k| k as f64 * g.df)
 }
 
 /// Prud'homme's admissible shift force `α (10 kN + 2Q0/3)`, N, for the static axle load
@@ -693,12 +710,9 @@ mod tests {
                 want.map(f64::to_bits),
                 "case {case}: n {n}, f {f1} {f2}: {got:?} vs {want:?}"
             );
-            let m1 = n.next_power_of_two();
-            let coarse = centred_spectrum(&x, m1, hann_weight(n));
-            let band =
-                (((2.5 * m1 as f64 / fs) as usize)..=((15.0 * m1 as f64 / fs) as usize)).map(|j| coarse[j].norm_sqr());
-            let top = band.clone().fold(0.0f64, f64::max);
-            if band.filter(|&p| p >= 0.25 * top).count() > REFINE_MAX_PEAKS {
+            let g = FineGrid::new(n, fs, 2.5, 15.0).unwrap();
+            let peaks = coarse_peaks(&centred(&x, hann_weight(n)), &g).map_or(0, |p| p.len());
+            if peaks > REFINE_MAX_PEAKS {
                 fallback += 1;
             } else {
                 refined += 1;
