@@ -11,6 +11,8 @@
 //! `signal` times the host's per-lane finish on a 15 000-sample shift-force record: Γs
 //! against EN 14363's instability rms.
 //!
+//! `model` runs the same candidates in the wheelset and the bogie model (issue 19).
+//!
 //! `BOGIEOPT_BENCH_QUICK=1` (CI) shortens every measurement and skips the large batches.
 
 use bogieopt::batch::build::{build_batch, TrackCache};
@@ -103,6 +105,35 @@ fn bench_step(c: &mut Criterion) {
                 }
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
                 g.bench_with_input(BenchmarkId::new(format!("{}-t{threads}", backend.name()), n), &batch, |bch, b| {
+                    bch.iter(|| cpu::run(&pool, &kernel, b, None, 0, steps))
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+/// The bogie against the wheelset model (issue 19 target: a bogie candidate-step at most
+/// 2.2× a wheelset candidate-step, SIMD f64): the same 64 candidates (P1..P5) in each
+/// model, paper and profile geometries, 2 threads, with the scalar reference beside them.
+fn bench_model(c: &mut Criterion) {
+    use bogieopt::params::{Geometry, Model};
+    let mut g = c.benchmark_group("model");
+    g.sample_size(10);
+    if quick() {
+        g.measurement_time(Duration::from_secs(1)).warm_up_time(Duration::from_millis(200));
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for geometry in [Geometry::Paper, Geometry::Profile] {
+        for model in [Model::Wheelset, Model::Bogie] {
+            let cands = common::candidates_of(64, geometry, model);
+            for backend in [Backend::Scalar, Backend::Simd] {
+                let kernel = CpuKernel::new(backend, Isa::detect()).unwrap();
+                let batch = build_batch(&cands, kernel.width, &mut TrackCache::new(1 << 30)).unwrap();
+                let steps = batch.total_steps();
+                g.throughput(Throughput::Elements(steps));
+                let name = format!("{}-{}-{}", model.name(), format!("{geometry:?}").to_lowercase(), backend.name());
+                g.bench_with_input(BenchmarkId::new(name, 64), &batch, |bch, b| {
                     bch.iter(|| cpu::run(&pool, &kernel, b, None, 0, steps))
                 });
             }
@@ -233,5 +264,14 @@ fn bench_signal(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_contact, bench_step, bench_geometry, bench_track, bench_testbank, bench_signal);
+criterion_group!(
+    benches,
+    bench_contact,
+    bench_step,
+    bench_model,
+    bench_geometry,
+    bench_track,
+    bench_testbank,
+    bench_signal
+);
 criterion_main!(benches);

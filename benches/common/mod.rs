@@ -12,8 +12,14 @@ pub fn candidates(n: usize) -> Vec<Candidate> {
 
 /// [`candidates`] with contact geometry `geometry`.
 pub fn candidates_on(n: usize, geometry: bogieopt::params::Geometry) -> Vec<Candidate> {
+    candidates_of(n, geometry, bogieopt::params::Model::Wheelset)
+}
+
+/// [`candidates`] with contact geometry `geometry` and vehicle model `model`.
+pub fn candidates_of(n: usize, geometry: bogieopt::params::Geometry, model: bogieopt::params::Model) -> Vec<Candidate> {
     let mut p = Params::defaults();
     p.contact.geometry = geometry;
+    p.vehicle.model = model;
     p.track.run_in = 0.0;
     p.track.length = 5.0;
     let p = Arc::new(p);

@@ -146,6 +146,7 @@ pub fn check_lockstep(cands: &[Candidate]) -> Result<(), SimError> {
         same("contact.grid_ny", p0.contact.grid_ny.to_string(), p.contact.grid_ny.to_string())?;
         same("contact.bound", format!("{:?}", p0.contact.bound), format!("{:?}", p.contact.bound))?;
         same("safety", format!("{:?}", p0.safety), format!("{:?}", p.safety))?;
+        same("vehicle.model", p0.vehicle.model.name().into(), p.vehicle.model.name().into())?;
         // One contact table per batch: the profile geometry and its elastic constants.
         let geometry = |p: &crate::params::Params| {
             let c = &p.contact;

@@ -232,12 +232,16 @@ pub fn results_json(cols: &[String], rows: &[Vec<String>], outs: &[Outcome], bac
             let input: serde_json::Map<String, serde_json::Value> =
                 cols.iter().zip(r).map(|(c, v)| (c.clone(), json!(v))).collect();
             let f = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
-            json!({"input": input, "wear": f(o.wear), "comfort": f(o.comfort), "safety": f(o.safety),
+            let mut v = json!({"input": input, "wear": f(o.wear), "comfort": f(o.comfort), "safety": f(o.safety),
                 "safety_limit": o.safety_limit, "status": o.status.label(),
                 "max_lateral_displacement": o.max_lateral_displacement,
                 "flange_contact_fraction": o.flange_contact_fraction, "peak_flange_force": o.peak_flange_force,
                 "instability_rms": f(o.instability_rms), "instability_limit": 0.5 * o.safety_limit,
-                "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit})
+                "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit});
+            if o.bogie.is_some() {
+                super::run_options::add_bodies_json(&mut v, o);
+            }
+            v
         })
         .collect();
     serde_json::to_string_pretty(&json!({"results": results, "backend": backend.name(), "wall_time_s": wall})).unwrap()

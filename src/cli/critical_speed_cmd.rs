@@ -49,6 +49,10 @@ pub struct CriticalSpeedArgs {
     /// (the paper's constant geometry cannot hunt).
     #[arg(long, value_name = "profile|conicity|paper", default_value = "profile")]
     pub geometry: String,
+    /// Vehicle model: wheelset (the paper's) or bogie (two wheelsets in a free frame,
+    /// `[bogie]`; both wheelsets and the frame are displaced by --disturbance).
+    #[arg(long, value_name = "wheelset|bogie")]
+    pub model: Option<String>,
     /// Lateral displacement of the wheelset at t = 0, m.
     #[arg(long, value_name = "M", default_value_t = 0.005, value_parser = parse_finite, allow_hyphen_values = true)]
     pub disturbance: f64,
@@ -93,6 +97,9 @@ pub struct CriticalSpeedArgs {
 pub fn run(a: CriticalSpeedArgs) -> anyhow::Result<()> {
     let mut base = crate::params::Params::load(a.config.as_deref())?;
     base.contact.geometry = a.geometry.parse().map_err(|e| usage(format!("--geometry: {e}")))?;
+    if let Some(m) = &a.model {
+        base.vehicle.model = m.parse().map_err(|e| usage(format!("--model: {e}")))?;
+    }
     let spec = CriticalSpec {
         scenario: a.scenario.clone(),
         dampers: a.damping,

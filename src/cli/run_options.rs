@@ -29,6 +29,11 @@ pub struct RunOptions {
     /// tread and flange contact from the profiles).
     #[arg(long, value_name = "paper|conicity|profile")]
     pub geometry: Option<String>,
+    /// Vehicle model: wheelset (the paper's: one wheelset on a frame held on the track) or
+    /// bogie (two wheelsets in a free frame on a secondary suspension, `[bogie]`; CPU
+    /// backends).
+    #[arg(long, value_name = "wheelset|bogie")]
+    pub model: Option<String>,
     /// RK4 time step, s.
     #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -62,6 +67,9 @@ impl RunOptions {
         }
         if let Some(g) = &self.geometry {
             p.contact.geometry = g.parse().map_err(|e| usage(format!("--geometry: {e}")))?;
+        }
+        if let Some(m) = &self.model {
+            p.vehicle.model = m.parse().map_err(|e| usage(format!("--model: {e}")))?;
         }
         if let Some(v) = self.dt {
             p.integration.dt = v;
@@ -144,5 +152,16 @@ impl ExecOptions {
     /// The command's one evaluator.
     pub fn evaluator(&self, default: Backend) -> anyhow::Result<Evaluator> {
         Ok(Evaluator::with_gpu(self.backend(default)?, self.threads, self.gpu())?)
+    }
+}
+
+/// The bogie model's bodies of an outcome as JSON fields (`wheelsets`, leading first, and
+/// `frame`: mean and max |·| of y (m) and yaw (rad), each wheelset's Γw part (N), its share,
+/// Γs and instability rms (N); NaN as null) added to `v`, and the vehicle model's name.
+pub fn add_bodies_json(v: &mut serde_json::Value, o: &crate::sim::Outcome) {
+    v["model"] = serde_json::json!(if o.bogie.is_some() { "bogie" } else { "wheelset" });
+    if let Some(b) = &o.bogie {
+        v["wheelsets"] = serde_json::json!(b.wheelsets);
+        v["frame"] = serde_json::json!(b.frame);
     }
 }

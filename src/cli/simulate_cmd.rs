@@ -67,7 +67,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     };
     let wall = start.elapsed().as_secs_f64();
     if let Some(path) = &a.trace {
-        write_atomic(path, trace_csv(&rows).as_bytes())?;
+        write_atomic(path, trace_csv(&rows, c.params.vehicle.model == crate::params::Model::Bogie).as_bytes())?;
     }
     if a.json {
         crate::outln!("{}", serde_json::to_string_pretty(&outcome_json(&c, &outcome, wall))?);
@@ -80,7 +80,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
 /// The JSON object of one outcome, echoing the settings actually used.
 pub fn outcome_json(c: &Candidate, o: &Outcome, wall: f64) -> serde_json::Value {
     let p = &c.params;
-    json!({
+    let mut v = json!({
         "scenario": c.scenario.name,
         "wear": finite_or_null(o.wear),
         "comfort": finite_or_null(o.comfort),
@@ -109,8 +109,10 @@ pub fn outcome_json(c: &Candidate, o: &Outcome, wall: f64) -> serde_json::Value 
         "length": p.track.length,
         "wall_time_s": wall,
         "speed_ramp": p.integration.speed_ramp,
-        "units": {"wear": "N", "comfort": "m/s^2", "safety": "N", "instability_rms": "N", "max_y_over_q": "-", "max_lateral_displacement": "m", "speed": "m/s", "speed_ramp": "m/s^2", "damping": "N s/m", "dt": "s"},
-    })
+        "units": {"wear": "N", "comfort": "m/s^2", "safety": "N", "instability_rms": "N", "max_y_over_q": "-", "max_lateral_displacement": "m", "speed": "m/s", "speed_ramp": "m/s^2", "damping": "N s/m", "dt": "s", "y": "m", "yaw": "rad"},
+    });
+    super::run_options::add_bodies_json(&mut v, o);
+    v
 }
 
 fn finite_or_null(v: f64) -> serde_json::Value {
@@ -150,6 +152,24 @@ fn print_table(c: &Candidate, o: &Outcome, wall: f64) {
         crate::outln!("  Y/Q (2 m mean)          {:.3}     (no flange profile: Nadal not assessed)", o.max_y_over_q);
     }
     crate::outln!("  max |y|                 {:.4} mm", o.max_lateral_displacement * 1e3);
+    if let Some(b) = &o.bogie {
+        let names = ["leading wheelset", "trailing wheelset", "frame"];
+        for (name, body) in names.iter().zip(b.wheelsets.iter().chain([&b.frame])) {
+            crate::outln!(
+                "  {name:<17}       y mean {:+.3} mm, max |y| {:.3} mm; yaw mean {:+.3} mrad, max |yaw| {:.3} mrad",
+                body.y.mean * 1e3,
+                body.y.max * 1e3,
+                body.yaw.mean * 1e3,
+                body.yaw.max * 1e3
+            );
+            if let (Some(w), Some(share), Some(sf)) = (body.wear, body.wear_share, body.safety) {
+                crate::outln!(
+                    "                          Γw {w:.4} N ({:.1} % of the bogie's), Γs {sf:.1} N",
+                    share * 100.0
+                );
+            }
+        }
+    }
     crate::outln!(
         "  flange contact          {:.1} % of the window, peak {:.1} N",
         o.flange_contact_fraction * 100.0,
@@ -158,11 +178,17 @@ fn print_table(c: &Candidate, o: &Outcome, wall: f64) {
     crate::outln!("  {} steps in {:.2} s", o.steps, wall);
 }
 
-/// CSV of trace rows; columns in SI units, wheel L then R.
-pub fn trace_csv(rows: &[TraceRow]) -> String {
+/// CSV of trace rows; columns in SI units, wheel L then R. In the bogie model (`bogie`)
+/// the wheelset columns are the leading wheelset's, followed by the trailing wheelset's
+/// coordinates, wear numbers and ΣY (`trail_*`) and the frame's coordinates (`frame_*`).
+pub fn trace_csv(rows: &[TraceRow], bogie: bool) -> String {
     let mut s = String::from(
-        "t_s,s_m,x_m,y_m,z_m,psi_rad,phi_rad,xi_L,xi_R,eta_L,eta_R,spin_L_per_m,spin_R_per_m,N_L_N,N_R_N,Fx_L_N,Fx_R_N,Fy_L_N,Fy_R_N,Mz_L_Nm,Mz_R_Nm,Tgamma_L_N,Tgamma_R_N,flange_L_N,flange_R_N,sumY_N\n",
+        "t_s,s_m,x_m,y_m,z_m,psi_rad,phi_rad,xi_L,xi_R,eta_L,eta_R,spin_L_per_m,spin_R_per_m,N_L_N,N_R_N,Fx_L_N,Fx_R_N,Fy_L_N,Fy_R_N,Mz_L_Nm,Mz_R_Nm,Tgamma_L_N,Tgamma_R_N,flange_L_N,flange_R_N,sumY_N",
     );
+    if bogie {
+        s.push_str(",trail_x_m,trail_y_m,trail_z_m,trail_psi_rad,trail_phi_rad,trail_Tgamma_L_N,trail_Tgamma_R_N,trail_sumY_N,frame_y_m,frame_z_m,frame_roll_rad,frame_pitch_rad,frame_yaw_rad");
+    }
+    s.push('\n');
     for r in rows {
         let o = &r.out;
         let q = &r.state.q;
@@ -194,6 +220,12 @@ pub fn trace_csv(rows: &[TraceRow]) -> String {
             o.flange_force[1],
             o.sum_y,
         ];
+        let mut vals = vals.to_vec();
+        if bogie {
+            let (t, to) = (&r.trailing.q, &r.trailing_out);
+            vals.extend_from_slice(&[t[0], t[1], t[2], t[3], t[4], to.wear[0], to.wear[1], to.sum_y]);
+            vals.extend_from_slice(&r.frame[..5]);
+        }
         let line: Vec<String> = vals.iter().map(|v| format!("{v:.9e}")).collect();
         s.push_str(&line.join(","));
         s.push('\n');

@@ -29,6 +29,11 @@ pub struct MapRunOptions {
     /// RK4 time step, s.
     #[arg(long, value_name = "S", value_parser = super::args::parse_positive)]
     pub dt: Option<f64>,
+    /// Vehicle model: wheelset (the paper's: one wheelset on a frame held on the track) or
+    /// bogie (two wheelsets in a free frame on a secondary suspension, `[bogie]`; CPU
+    /// backends).
+    #[arg(long, value_name = "wheelset|bogie")]
+    pub model: Option<String>,
     /// FASTSIM grid NXxNY (elements per strip x strips).
     #[arg(long, value_name = "NXxNY", value_parser = super::args::parse_grid)]
     pub grid: Option<(usize, usize)>,
@@ -51,6 +56,7 @@ impl MapRunOptions {
             lateral_amplitude: None,
             rails: self.rails.clone(),
             geometry: self.geometry.clone(),
+            model: self.model.clone(),
             dt: self.dt,
             grid: self.grid,
             bound: self.bound.clone(),

@@ -226,6 +226,8 @@ fn aggregate(parts: &[Outcome], wear: f64, comfort: f64, safety: f64) -> Outcome
         max_y_over_q: max_of(parts, |o| o.max_y_over_q),
         nadal_limit: parts[0].nadal_limit,
         steps: parts.iter().map(|o| o.steps).sum(),
+        // Per-body parts of a group are not aggregated.
+        bogie: None,
     }
 }
 

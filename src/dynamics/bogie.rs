@@ -80,7 +80,63 @@ pub struct BogieLanes<L: Lane> {
     pub yaw_damping: L,
 }
 
+impl BogieScalars {
+    /// The bogie fields of one candidate's model constants.
+    pub fn of(m: &super::ModelScalars) -> Self {
+        BogieScalars {
+            frame_mass: m.frame_mass,
+            frame_ixx: m.frame_ixx,
+            frame_iyy: m.frame_iyy,
+            frame_izz: m.frame_izz,
+            semi_wheelbase: m.semi_wheelbase,
+            kx2s: m.sec_kx2,
+            ky2s: m.sec_ky2,
+            kz2s: m.sec_kz2,
+            cy2s: m.sec_cy2,
+            cz2s: m.sec_cz2,
+            arm2s: m.sec_arm2,
+            yaw_damping: m.yaw_damping,
+        }
+    }
+}
+
 impl<L: Lane> BogieLanes<L> {
+    /// The bogie of each lane from its model constants (the batch kernels' form; `raw`
+    /// is lane 0's).
+    #[inline(always)]
+    pub fn from_model(m: &ModelLanes<L>) -> Self {
+        let one = L::splat(1.0);
+        let e = |v: L| v.extract(0);
+        BogieLanes {
+            raw: BogieScalars {
+                frame_mass: e(m.frame_mass),
+                frame_ixx: e(m.frame_ixx),
+                frame_iyy: e(m.frame_iyy),
+                frame_izz: e(m.frame_izz),
+                semi_wheelbase: e(m.semi_wheelbase),
+                kx2s: e(m.sec_kx2),
+                ky2s: e(m.sec_ky2),
+                kz2s: e(m.sec_kz2),
+                cy2s: e(m.sec_cy2),
+                cz2s: e(m.sec_cz2),
+                arm2s: e(m.sec_arm2),
+                yaw_damping: e(m.yaw_damping),
+            },
+            inv_mass: one / m.frame_mass,
+            inv_ixx: one / m.frame_ixx,
+            inv_iyy: one / m.frame_iyy,
+            inv_izz: one / m.frame_izz,
+            a: m.semi_wheelbase,
+            kx2s: m.sec_kx2,
+            ky2s: m.sec_ky2,
+            kz2s: m.sec_kz2,
+            cy2s: m.sec_cy2,
+            cz2s: m.sec_cz2,
+            arm2s: m.sec_arm2,
+            yaw_damping: m.yaw_damping,
+        }
+    }
+
     /// Every lane the same bogie.
     pub fn splat(b: &BogieScalars) -> Self {
         let one = L::splat(1.0);
@@ -128,6 +184,65 @@ impl<L: Lane> BogieState<L> {
         }
         for j in 0..2 {
             r.wheelsets[j] = self.wheelsets[j].axpy(h, &d.wheelsets[j]);
+        }
+        r
+    }
+
+    /// `self + h · d` over the bodies the model has: all three in the bogie, the first
+    /// wheelset alone otherwise (the rest copied from `self`).
+    #[inline(always)]
+    pub fn axpy_bodies(&self, h: L, d: &BogieState<L>, bogie: bool) -> BogieState<L> {
+        if bogie {
+            return self.axpy(h, d);
+        }
+        let mut r = *self;
+        r.wheelsets[0] = self.wheelsets[0].axpy(h, &d.wheelsets[0]);
+        r
+    }
+
+    /// `self += w · d` over the bodies the model has (see [`BogieState::axpy_bodies`]).
+    #[inline(always)]
+    pub fn add_scaled(&mut self, w: L, d: &BogieState<L>, bogie: bool) {
+        let add = |a: &mut [L; 5], b: &[L; 5]| {
+            for i in 0..5 {
+                a[i] += w * b[i];
+            }
+        };
+        let bodies = if bogie { 2 } else { 1 };
+        for j in 0..bodies {
+            add(&mut self.wheelsets[j].q, &d.wheelsets[j].q);
+            add(&mut self.wheelsets[j].v, &d.wheelsets[j].v);
+        }
+        if bogie {
+            add(&mut self.frame_q, &d.frame_q);
+            add(&mut self.frame_v, &d.frame_v);
+        }
+    }
+
+    /// Lanes whose every component (of the bodies the model has) is finite.
+    #[inline(always)]
+    pub fn finite(&self, bogie: bool) -> L::Mask {
+        let mut m = self.wheelsets[0].finite();
+        if bogie {
+            m = L::and(m, self.wheelsets[1].finite());
+            for i in 0..5 {
+                m = L::and(m, L::and(self.frame_q[i].is_finite(), self.frame_v[i].is_finite()));
+            }
+        }
+        m
+    }
+
+    /// Per-lane select of whole states (of the bodies the model has; the rest from `b`).
+    #[inline(always)]
+    pub fn select(mask: L::Mask, a: &BogieState<L>, b: &BogieState<L>, bogie: bool) -> BogieState<L> {
+        let mut r = *b;
+        r.wheelsets[0] = State::select(mask, &a.wheelsets[0], &b.wheelsets[0]);
+        if bogie {
+            r.wheelsets[1] = State::select(mask, &a.wheelsets[1], &b.wheelsets[1]);
+            for i in 0..5 {
+                r.frame_q[i] = L::select(mask, a.frame_q[i], b.frame_q[i]);
+                r.frame_v[i] = L::select(mask, a.frame_v[i], b.frame_v[i]);
+            }
         }
         r
     }

@@ -126,6 +126,25 @@ model_fields!(
     /// Nadal's Y/Q limit at the flange angle (a very large number where the geometry has
     /// no flange profile: paper and conicity).
     nadal_limit,
+    /// Wheelsets of the vehicle model: 1 (the paper's wheelset to a fixed frame) or 2 (the
+    /// bogie, `dynamics::bogie`; one value per batch, `layout::Batch::bogie`).
+    wheelsets,
+    /// The bogie (zero in the wheelset model; `dynamics::bogie::BogieScalars`): frame mass
+    /// (kg) and inertias (kg m²), semi-wheelbase a (m), secondary totals over the two sides
+    /// 2Kx2, 2Ky2, 2Kz2 (N/m), 2Cy2, 2Cz2 (N s/m), its arm squared b2² (m²), yaw damping
+    /// (N m s/rad).
+    frame_mass,
+    frame_ixx,
+    frame_iyy,
+    frame_izz,
+    semi_wheelbase,
+    sec_kx2,
+    sec_ky2,
+    sec_kz2,
+    sec_cy2,
+    sec_cz2,
+    sec_arm2,
+    yaw_damping,
 );
 
 /// Number of f64 fields per candidate in the SoA buffer.

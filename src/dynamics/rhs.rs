@@ -45,6 +45,27 @@ pub struct Outputs<L: Lane> {
     pub yq: [L; 2],
 }
 
+impl<L: Lane> Outputs<L> {
+    /// Every output zero.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        let zero = L::zero();
+        Outputs {
+            xi: [zero; 2],
+            eta: [zero; 2],
+            spin: [zero; 2],
+            normal: [zero; 2],
+            creep: [CreepForces { fx: zero, fy: zero, mz: zero }; 2],
+            wear: [zero; 2],
+            flange_overlap: [zero; 2],
+            flange_force: [zero; 2],
+            sum_y: zero,
+            accel: [zero; 3],
+            yq: [zero; 2],
+        }
+    }
+}
+
 /// Floor of Q in Y/Q, as a fraction of the static normal load per wheel: below it a wheel
 /// is nearly unloaded and its Y/Q says nothing about climbing.
 pub const YQ_FLOOR: f64 = 0.1;
@@ -75,17 +96,23 @@ pub fn rhs<L: Lane>(
     st: &State<L>,
     solver: impl Solver,
 ) -> (State<L>, Outputs<L>) {
+    let (mut sums, mut out) = contact_sums(m, grid, geo, tr, st, solver);
+    ground_suspension(m, st, &mut sums);
+    let d = wheelset_motion(m, st, &sums, &mut out);
+    (d, out)
+}
+
+/// The wheelset model's primary suspension, between the wheelset and the driven bogie
+/// frame held on the track (two axle boxes), added to the forces `sums`.
+#[inline(always)]
+pub fn ground_suspension<L: Lane>(m: &ModelLanes<L>, st: &State<L>, sums: &mut [L; 5]) {
     let [x, y, z, psi, phi] = st.q;
     let [vx, vy, vz, vpsi, vphi] = st.v;
-    let (mut sums, mut out) = contact_sums(m, grid, geo, tr, st, solver);
-    // Primary suspension between wheelset and the driven bogie frame (two axle boxes).
     sums[0] -= m.kx2 * x + m.cx2 * vx;
     sums[1] -= m.ky2 * y + m.cy2 * vy;
     sums[2] -= m.kz2 * z + m.cz2 * vz;
     sums[3] -= m.arm2 * (m.kz2 * phi + m.cz2 * vphi);
     sums[4] -= m.arm2 * (m.kx2 * psi + m.cx2 * vpsi);
-    let d = wheelset_motion(m, st, &sums, &mut out);
-    (d, out)
 }
 
 /// The wheel–rail forces on one wheelset at state `st` (in its own track frame):
@@ -104,19 +131,7 @@ pub fn contact_sums<L: Lane>(
     let [_, vy, _, _, _] = st.v;
     let zero = L::zero();
     let v = m.speed;
-    let mut out = Outputs {
-        xi: [zero; 2],
-        eta: [zero; 2],
-        spin: [zero; 2],
-        normal: [zero; 2],
-        creep: [CreepForces { fx: zero, fy: zero, mz: zero }; 2],
-        wear: [zero; 2],
-        flange_overlap: [zero; 2],
-        flange_force: [zero; 2],
-        sum_y: zero,
-        accel: [zero; 3],
-        yq: [zero; 2],
-    };
+    let mut out = Outputs::zero();
     let rel_y = y - tr.y;
     let rel_vy = vy - v * tr.dy;
     let mut sums = [zero; 5];

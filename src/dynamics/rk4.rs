@@ -1,59 +1,104 @@
-//! Classical fixed-step RK4, all lanes in lockstep.
+//! Classical fixed-step RK4 of either vehicle model, all lanes in lockstep.
+//!
+//! The state is a [`BogieState`] in both models: the wheelset model uses its first
+//! wheelset only (`bogie` false: the frame and the trailing wheelset are neither
+//! integrated nor read), so one step loop, compiled once per lane type and instruction
+//! set, serves both, and the wheelset model's operations are those of its own right-hand
+//! side ([`super::rhs`]) in the same order, bit for bit.
 
-use super::{rhs, Lookup, ModelLanes, Outputs, State, TrackSample};
+use super::bogie::{bogie_motion, BogieLanes, BogieState};
+use super::rhs::{contact_sums, ground_suspension, wheelset_motion};
+use super::{Lookup, ModelLanes, Outputs, TrackSample};
 use crate::contact::fastsim::{Grid, Solver};
 use crate::lane::Lane;
 
-/// The track under each lane at a stage: `sample(offset, x)` at s = V (t + offset) + x.
-/// A trait rather than a closure so that the call inlines into the caller's
-/// instruction-set context (closures cannot be marked `#[inline(always)]`).
+/// The track under each lane at a stage: `sample(offset, x, behind)` at
+/// s = V (t + offset) + x − behind (m; `behind` is 0 for the leading wheelset and the
+/// wheelbase for the trailing one). A trait rather than a closure so that the call
+/// inlines into the caller's instruction-set context (closures cannot be marked
+/// `#[inline(always)]`).
 pub trait TrackSource<L: Lane> {
-    fn sample(&mut self, offset: f64, x: L) -> TrackSample<L>;
+    fn sample(&mut self, offset: f64, x: L, behind: f64) -> TrackSample<L>;
 }
 
-/// One RK4 step of length `dt`. `track.sample(stage_time_offset, x)` gives the track under
-/// the wheelset at s = V (t + offset) + x. Returns the new state and the outputs of the first
-/// stage (the state at the start of the step), which feed the objectives.
+/// The vehicle's time derivative at `st` and each wheelset's outputs (the second is
+/// unused in the wheelset model). `offset` is the stage's time offset (s), `wheelbase`
+/// the distance from the leading to the trailing wheelset (m).
 ///
-/// The four stages run in a loop around one call site of [`rhs`] so that the whole step
-/// inlines into the caller's instruction-set context (`crate::batch::isa`) without four
-/// copies of the contact kernel.
+/// Each wheelset's contact is evaluated at one call site, in a loop over the wheelsets,
+/// so that the contact kernel is compiled once per step loop whichever model runs.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn vehicle_rhs<L: Lane>(
+    m: &ModelLanes<L>,
+    b: &BogieLanes<L>,
+    bogie: bool,
+    grid: &Grid,
+    lookups: &mut [Option<Lookup<'_, L>>; 2],
+    track: &mut impl TrackSource<L>,
+    offset: f64,
+    wheelbase: f64,
+    st: &BogieState<L>,
+    solver: impl Solver,
+) -> (BogieState<L>, [Outputs<L>; 2]) {
+    let wheelsets = if bogie { 2 } else { 1 };
+    let mut contacts = [([L::zero(); 5], Outputs::zero()); 2];
+    for j in 0..wheelsets {
+        let w = &st.wheelsets[j];
+        let tr = track.sample(offset, w.q[0], wheelbase * j as f64);
+        contacts[j] = contact_sums(m, grid, lookups[j].as_mut(), &tr, w, solver);
+    }
+    if bogie {
+        return bogie_motion(m, b, st, contacts);
+    }
+    let [(mut sums, mut out), (_, unused)] = contacts;
+    let w = &st.wheelsets[0];
+    ground_suspension(m, w, &mut sums);
+    let mut d = BogieState::zero();
+    d.wheelsets[0] = wheelset_motion(m, w, &sums, &mut out);
+    (d, [out, unused])
+}
+
+/// One RK4 step of length `dt` of either model. Returns the new state, the outputs of the
+/// first stage (the state at the start of the step), which feed the objectives, and the
+/// first stage's derivative (the frame's accelerations feed the bogie's Γc).
+///
+/// The four stages run in a loop around one call site of [`vehicle_rhs`] so that the
+/// whole step inlines into the caller's instruction-set context (`crate::batch::isa`)
+/// without four copies of the contact kernel.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn rk4_step<L: Lane>(
     m: &ModelLanes<L>,
+    b: &BogieLanes<L>,
+    bogie: bool,
     grid: &Grid,
-    mut geo: Option<&mut Lookup<'_, L>>,
-    st: &State<L>,
+    lookups: &mut [Option<Lookup<'_, L>>; 2],
+    st: &BogieState<L>,
     dt: f64,
+    wheelbase: f64,
     track: &mut impl TrackSource<L>,
     solver: impl Solver,
-) -> (State<L>, Outputs<L>) {
+) -> (BogieState<L>, [Outputs<L>; 2], BogieState<L>) {
     // Stage k evaluates at st + C[k] dt · k_{k−1}, time offset C[k] dt; weights 1, 2, 2, 1.
     const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
     const W: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
-    let mut k_prev = State::<L>::zero();
-    let mut sum = State::<L>::zero();
-    let mut first: Option<Outputs<L>> = None;
+    let mut k_prev = BogieState::<L>::zero();
+    let mut sum = BogieState::<L>::zero();
+    let mut first: Option<[Outputs<L>; 2]> = None;
+    let mut k1 = BogieState::<L>::zero();
     for s in 0..4 {
-        let stage = if s == 0 { *st } else { st.axpy(L::splat(C[s] * dt), &k_prev) };
-        let (k, out) = rhs(m, grid, geo.as_deref_mut(), &track.sample(C[s] * dt, stage.q[0]), &stage, solver);
+        let stage = if s == 0 { *st } else { st.axpy_bodies(L::splat(C[s] * dt), &k_prev, bogie) };
+        let (k, out) = vehicle_rhs(m, b, bogie, grid, lookups, track, C[s] * dt, wheelbase, &stage, solver);
         if s == 0 {
             first = Some(out);
             sum = k;
+            k1 = k;
         } else {
-            let w = L::splat(W[s]);
-            for i in 0..5 {
-                sum.q[i] += w * k.q[i];
-                sum.v[i] += w * k.v[i];
-            }
+            sum.add_scaled(L::splat(W[s]), &k, bogie);
         }
         k_prev = k;
     }
-    let sixth = L::splat(dt / 6.0);
-    let mut r = *st;
-    for i in 0..5 {
-        r.q[i] = st.q[i] + sixth * sum.q[i];
-        r.v[i] = st.v[i] + sixth * sum.v[i];
-    }
-    (r, first.expect("stage 0 ran"))
+    let r = st.axpy_bodies(L::splat(dt / 6.0), &sum, bogie);
+    (r, first.expect("stage 0 ran"), k1)
 }

@@ -189,14 +189,24 @@ pub fn pair_kernel_table(src: &PairSource) -> Result<Arc<ProfileTable>, Geometry
     type Cache = Mutex<Vec<(PairSource, Arc<ProfileTable>)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
-    // Built under the lock: concurrent first users wait for one build instead of racing.
-    let mut held = cache.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, t)) = held.iter().find(|(k, _)| k == src) {
-        return Ok(t.clone());
+    let lookup = || {
+        let held = cache.lock().unwrap_or_else(|e| e.into_inner());
+        held.iter().find(|(k, _)| k == src).map(|(_, t)| t.clone())
+    };
+    if let Some(t) = lookup() {
+        return Ok(t);
     }
+    // Built outside the lock: the build runs on rayon, and a rayon worker blocked on this
+    // lock (another candidate's setup in the same pool) would never run the build's jobs,
+    // a deadlock. Concurrent first users may each build the (identical) table; the first
+    // stored is the one every caller gets.
     let pair = src.pair()?;
     let g = GeometryTable::build(&pair, Y_MAX, DY, 0.0)?;
     let t = Arc::new(kernel_table(&pair, &g)?);
+    let mut held = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, first)) = held.iter().find(|(k, _)| k == src) {
+        return Ok(first.clone());
+    }
     held.push((src.clone(), t.clone()));
     Ok(t)
 }

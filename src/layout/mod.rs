@@ -28,7 +28,24 @@ pub struct LaneSetup {
     pub n1: u64,
     pub n_end: u64,
     pub initial: State<f64>,
+    /// The bogie model's trailing wheelset and frame (positions then rates) at t = 0
+    /// (zero in the wheelset model).
+    pub trailing: State<f64>,
+    pub frame: [f64; 10],
     pub safety_limit: f64,
+}
+
+/// Rows of [`Batch::initial`]: the (leading) wheelset's 10, the trailing wheelset's 10 and
+/// the frame's 10 (the state fields `Q..V+5`, then `Q_TRAIL..FRAME_V+5`).
+pub const INITIAL_ROWS: usize = 30;
+
+/// The state field of initial row k.
+pub const fn initial_field(k: usize) -> usize {
+    if k < 10 {
+        state::Q + k
+    } else {
+        state::Q_TRAIL + (k - 10)
+    }
 }
 
 impl LaneSetup {
@@ -48,14 +65,34 @@ impl LaneSetup {
         offset: [f64; 3],
     ) -> Self {
         let (n0, n1, n_end) = window_steps(model.speed, run_in, length, dt, tail);
-        let (zl, _) = track.z[0].eval(0.0);
-        let (zr, _) = track.z[1].eval(0.0);
-        let mut initial = State::<f64>::zero();
-        initial.q[Z] = 0.5 * (zl + zr);
-        initial.q[PHI] = (zl - zr) / (2.0 * model.a0) + offset[2];
-        initial.q[crate::dynamics::Y] = offset[0];
-        initial.q[Z] += offset[1];
-        LaneSetup { model, track: track_index, n0, n1, n_end, initial, safety_limit }
+        // A wheelset at arc position s, on the rails' heights there.
+        let at = |s: f64| {
+            let (zl, _) = track.z[0].eval(s);
+            let (zr, _) = track.z[1].eval(s);
+            let mut w = State::<f64>::zero();
+            w.q[Z] = 0.5 * (zl + zr);
+            w.q[PHI] = (zl - zr) / (2.0 * model.a0) + offset[2];
+            w.q[crate::dynamics::Y] = offset[0];
+            w.q[Z] += offset[1];
+            w
+        };
+        let initial = at(0.0);
+        let (mut trailing, mut frame) = (State::<f64>::zero(), [0.0; 10]);
+        if model.wheelsets == 2.0 {
+            // The trailing wheelset a wheelbase behind (on the table's first value where
+            // that lies before its start); the frame in its static equilibrium on the two
+            // wheelsets and the secondary: pitched so that both boxes of a side deflect
+            // alike, its height and roll the primary's and the secondary's stiffness-weighted
+            // balance between the wheelsets' mean and the carbody.
+            use crate::dynamics::bogie::{FRAME_PITCH, FRAME_ROLL, FRAME_Y, FRAME_Z};
+            trailing = at(-2.0 * model.semi_wheelbase);
+            let (kz, kr) = (2.0 * model.kz2, 2.0 * model.arm2 * model.kz2);
+            frame[FRAME_Y] = offset[0];
+            frame[FRAME_Z] = kz * 0.5 * (initial.q[Z] + trailing.q[Z]) / (kz + model.sec_kz2);
+            frame[FRAME_ROLL] = kr * 0.5 * (initial.q[PHI] + trailing.q[PHI]) / (kr + model.sec_arm2 * model.sec_kz2);
+            frame[FRAME_PITCH] = (trailing.q[Z] - initial.q[Z]) / (2.0 * model.semi_wheelbase);
+        }
+        LaneSetup { model, track: track_index, n0, n1, n_end, initial, trailing, frame, safety_limit }
     }
 }
 
@@ -73,11 +110,13 @@ pub fn window_steps(speed: f64, run_in: f64, length: f64, dt: f64, tail: f64) ->
 /// `width`; lane i is the i-th lane in *sorted* order, `order[i]` its input index):
 /// - `model[k * padded + i]`: model constant k (`ModelField` order) of lane i;
 /// - `initial[c * padded + i]`: initial state component c, c = 0..5 the positions
-///   (x, y, z, ψ, φ), c = 5..10 their rates;
+///   (x, y, z, ψ, φ), c = 5..10 their rates; c = 10..30 the bogie model's trailing
+///   wheelset and frame ([`INITIAL_ROWS`], [`initial_field`]);
 /// - `n0[i]`, `n1[i]`, `n_end[i]`: window and end in steps;
 /// - `track[i]`: realisation index r into `tables` (its tables are 3r, 3r+1, 3r+2);
 /// - `rec_offset[i] .. rec_offset[i + 1]`: lane i's shift-force records in
-///   [`RunBuffers::records`] (`n_end[i] / record_every` block means);
+///   [`RunBuffers::records`] (`n_end[i] / record_every` block means; in the bogie model
+///   the leading wheelset's, then as many of the trailing one's);
 /// - lanes `len..padded` are padding: copies of the last lane, masked out of results.
 ///
 /// Lanes are sorted by `n_end`, longest first (stable), so that the lanes of a chunk
@@ -102,6 +141,10 @@ pub struct Batch {
     pub safety: SafetySettings,
     /// `order[i]`: input index of (sorted) lane i, for i < len.
     pub order: Vec<usize>,
+    /// The bogie model (`ModelField::wheelsets` = 2 in every lane; one model per batch):
+    /// the step loop runs both wheelsets and the frame, and each lane's records hold the
+    /// leading wheelset's ΣY blocks followed by the trailing one's.
+    pub bogie: bool,
     /// The `profile` geometry's contact table, shared by every lane (None: paper or
     /// conicity geometry). One per batch: `crate::batch::build` refuses a mix.
     pub profile: Option<std::sync::Arc<crate::dynamics::ProfileTable>>,
@@ -127,22 +170,33 @@ impl Batch {
         let mut order: Vec<usize> = (0..len).collect();
         order.sort_by_key(|&i| std::cmp::Reverse(lanes[i].n_end));
         let lane = |i: usize| &lanes[order[i.min(len - 1)]];
+        let bogie = lanes[0].model.wheelsets == 2.0;
+        assert!(
+            lanes.iter().all(|l| (l.model.wheelsets == 2.0) == bogie),
+            "one vehicle model per batch (the batch builder refuses a mix)"
+        );
         let mut model = vec![0.0; MODEL_FIELDS * padded];
-        let mut initial = vec![0.0; 10 * padded];
+        let mut initial = vec![0.0; INITIAL_ROWS * padded];
         for i in 0..padded {
             let l = lane(i);
             l.model.write_soa(&mut model, padded, i);
             for c in 0..5 {
                 initial[c * padded + i] = l.initial.q[c];
                 initial[(5 + c) * padded + i] = l.initial.v[c];
+                initial[(10 + c) * padded + i] = l.trailing.q[c];
+                initial[(15 + c) * padded + i] = l.trailing.v[c];
+            }
+            for c in 0..10 {
+                initial[(20 + c) * padded + i] = l.frame[c];
             }
         }
         let n_end: Vec<u64> = (0..padded).map(|i| lane(i).n_end).collect();
         let mut rec_offset = Vec::with_capacity(padded + 1);
         let mut off = 0usize;
+        let records_per_block = if bogie { 2 } else { 1 };
         for &n in &n_end {
             rec_offset.push(off);
-            off += (n / record_every) as usize;
+            off += records_per_block * (n / record_every) as usize;
         }
         rec_offset.push(off);
         Batch {
@@ -163,6 +217,7 @@ impl Batch {
             grid,
             safety,
             order,
+            bogie,
             profile: None,
         }
     }
@@ -203,11 +258,32 @@ pub mod state {
     pub const YQ_F: usize = 18;
     /// ΣY summed over the current record block.
     pub const SY_BLOCK: usize = 20;
+    /// The bogie model's further state (issue 19; untouched in the wheelset model): the
+    /// trailing wheelset's positions and rates (x, y, z, ψ, φ), the frame's (y, z, roll,
+    /// pitch, yaw, `dynamics::bogie`), the trailing wheelset's wear sum, Y/Q filters and
+    /// ΣY block, and per body (leading and trailing wheelset, frame) the Kahan sums of
+    /// y and ψ over the window and the largest |y| and |ψ| (`BODY + 6 b + BODY_*`).
+    pub const Q_TRAIL: usize = 21;
+    pub const V_TRAIL: usize = 26;
+    pub const FRAME_Q: usize = 31;
+    pub const FRAME_V: usize = 36;
+    pub const WEAR_SQ_TRAIL: usize = 41;
+    pub const WEAR_C_TRAIL: usize = 42;
+    pub const YQ_F_TRAIL: usize = 43;
+    pub const SY_BLOCK_TRAIL: usize = 45;
+    pub const BODY: usize = 46;
+    /// Offsets within a body's six fields.
+    pub const BODY_Y_SUM: usize = 0;
+    pub const BODY_Y_C: usize = 1;
+    pub const BODY_YAW_SUM: usize = 2;
+    pub const BODY_YAW_C: usize = 3;
+    pub const BODY_MAX_Y: usize = 4;
+    pub const BODY_MAX_YAW: usize = 5;
     /// Number of state fields.
-    pub const FIELDS: usize = 21;
+    pub const FIELDS: usize = 64;
     /// The fields by group (WGSL name `S_<GROUP>`, first index, count): what the shaders'
     /// state rows are generated from (`super::wgsl_constants`), in index order.
-    pub const ROWS: [(&str, usize, usize); 13] = [
+    pub const ROWS: [(&str, usize, usize); 22] = [
         ("Q", Q, 5),
         ("V", V, 5),
         ("WEAR_SQ", WEAR_SQ, 1),
@@ -220,6 +296,15 @@ pub mod state {
         ("MAX_YQ", MAX_YQ, 1),
         ("YQ_F", YQ_F, 2),
         ("SY_BLOCK", SY_BLOCK, 1),
+        ("Q_TRAIL", Q_TRAIL, 5),
+        ("V_TRAIL", V_TRAIL, 5),
+        ("FRAME_Q", FRAME_Q, 5),
+        ("FRAME_V", FRAME_V, 5),
+        ("WEAR_SQ_TRAIL", WEAR_SQ_TRAIL, 1),
+        ("WEAR_C_TRAIL", WEAR_C_TRAIL, 1),
+        ("YQ_F_TRAIL", YQ_F_TRAIL, 2),
+        ("SY_BLOCK_TRAIL", SY_BLOCK_TRAIL, 1),
+        ("BODY", BODY, 18),
         // Not a field of the CPU state: the device keeps the failing value in the row after
         // the last field (the CPU keeps it in `RunBuffers::fail_value`).
         ("FAIL_VALUE", FIELDS, 1),
@@ -247,6 +332,49 @@ pub mod state {
         "yq_f_left",
         "yq_f_right",
         "sy_block",
+        "q_trail_x",
+        "q_trail_y",
+        "q_trail_z",
+        "q_trail_psi",
+        "q_trail_phi",
+        "v_trail_x",
+        "v_trail_y",
+        "v_trail_z",
+        "v_trail_psi",
+        "v_trail_phi",
+        "frame_q_y",
+        "frame_q_z",
+        "frame_q_roll",
+        "frame_q_pitch",
+        "frame_q_yaw",
+        "frame_v_y",
+        "frame_v_z",
+        "frame_v_roll",
+        "frame_v_pitch",
+        "frame_v_yaw",
+        "wear_sq_trail",
+        "wear_c_trail",
+        "yq_f_trail_left",
+        "yq_f_trail_right",
+        "sy_block_trail",
+        "body_lead_y_sum",
+        "body_lead_y_c",
+        "body_lead_yaw_sum",
+        "body_lead_yaw_c",
+        "body_lead_max_y",
+        "body_lead_max_yaw",
+        "body_trail_y_sum",
+        "body_trail_y_c",
+        "body_trail_yaw_sum",
+        "body_trail_yaw_c",
+        "body_trail_max_y",
+        "body_trail_max_yaw",
+        "body_frame_y_sum",
+        "body_frame_y_c",
+        "body_frame_yaw_sum",
+        "body_frame_yaw_c",
+        "body_frame_max_y",
+        "body_frame_max_yaw",
     ];
 }
 
@@ -270,7 +398,36 @@ pub enum FailCode {
     NadalRight = 9,
 }
 
+/// A stored fail code is a [`FailCode`] plus `BODY_CODE` × the body that failed: 0 the
+/// (leading) wheelset, 1 the bogie's trailing wheelset, 2 its frame.
+pub const BODY_CODE: u32 = 16;
+
+/// The bodies a fail code names, as a user reads them (the wheelset model's only body
+/// goes unnamed).
+const BODY_NAMES: [&str; 3] = ["leading wheelset", "trailing wheelset", "frame"];
+
 impl FailCode {
+    /// The failure and the body (see [`BODY_CODE`]) of a stored code.
+    pub fn split(c: u32) -> (FailCode, usize) {
+        (FailCode::from_u32(c % BODY_CODE), (c / BODY_CODE) as usize)
+    }
+
+    /// The message of stored code `c` in a model with `bogie` bodies (see
+    /// [`FailCode::message`]): the bogie's name the body.
+    pub fn stored_message(c: u32, bogie: bool, value: f64, limit: f64, nadal: f64) -> String {
+        let (code, body) = FailCode::split(c);
+        if !bogie {
+            return code.message(value, limit, nadal);
+        }
+        if body == 2 {
+            if let Some(i) = (code as usize).checked_sub(1).filter(|&i| i < 5) {
+                let name = crate::dynamics::bogie::FRAME_COORDINATES[i];
+                return format!("diverged: non-finite frame {name} (state blew up; try a smaller dt)");
+            }
+        }
+        format!("{}: {}", BODY_NAMES[body.min(2)], code.message(value, limit, nadal))
+    }
+
     pub fn from_u32(c: u32) -> FailCode {
         match c {
             0 => FailCode::Ok,
@@ -344,8 +501,8 @@ impl RunBuffers {
         let mut st = vec![0.0; state::FIELDS * pad];
         for i in 0..pad {
             let (c, l) = (i / w, i % w);
-            for k in 0..10 {
-                st[(c * state::FIELDS + state::Q + k) * w + l] = batch.initial[k * pad + i];
+            for k in 0..INITIAL_ROWS {
+                st[(c * state::FIELDS + initial_field(k)) * w + l] = batch.initial[k * pad + i];
             }
         }
         RunBuffers {
@@ -434,7 +591,7 @@ mod tests {
     #[test]
     fn generated_indices_follow_the_field_lists() {
         assert_eq!(ModelField::speed as usize, ModelScalars::FIELDS.iter().position(|f| *f == "speed").unwrap());
-        assert_eq!(ModelField::nadal_limit as usize, MODEL_FIELDS - 1);
+        assert_eq!(ModelField::yaw_damping as usize, MODEL_FIELDS - 1);
         assert_eq!(state::NAMES[state::SY_BLOCK], "sy_block");
         assert_eq!(state::NAMES[state::V + 4], "v_phi");
         let w = wgsl_constants();

@@ -59,6 +59,41 @@ pub struct Outcome {
     pub nadal_limit: Option<f64>,
     /// RK4 steps integrated.
     pub steps: u64,
+    /// The bogie model's bodies (None in the wheelset model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie: Option<Box<BogieOutcome>>,
+}
+
+/// The mean and the largest magnitude of one coordinate over the evaluated window.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Motion {
+    pub mean: f64,
+    /// max |value|.
+    pub max: f64,
+}
+
+/// One body of the bogie over the window: lateral displacement y (m) and yaw ψ (rad)
+/// relative to the track under it; for a wheelset its part of Γw (N) and of the whole,
+/// its Γs (N) and instability rms (N) (None for the frame).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct BodyOutcome {
+    pub y: Motion,
+    pub yaw: Motion,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wear: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wear_share: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub instability_rms: Option<f64>,
+}
+
+/// The bogie's bodies: the wheelsets, leading first, and the frame.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BogieOutcome {
+    pub wheelsets: [BodyOutcome; 2],
+    pub frame: BodyOutcome,
 }
 
 use crate::contact::fastsim::Grid;

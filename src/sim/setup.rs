@@ -291,6 +291,26 @@ pub fn pair_source(p: &Params) -> crate::geometry::kernel::PairSource {
     }
 }
 
+/// The bogie's constants from the parameters' `[bogie]` (the per-side secondary values
+/// doubled to totals over the two sides, its arm squared).
+pub fn bogie_scalars(p: &Params) -> crate::dynamics::bogie::BogieScalars {
+    let b = &p.bogie;
+    crate::dynamics::bogie::BogieScalars {
+        frame_mass: b.frame_mass,
+        frame_ixx: b.frame_ixx,
+        frame_iyy: b.frame_iyy,
+        frame_izz: b.frame_izz,
+        semi_wheelbase: b.semi_wheelbase,
+        kx2s: 2.0 * b.secondary_kx,
+        ky2s: 2.0 * b.secondary_ky,
+        kz2s: 2.0 * b.secondary_kz,
+        cy2s: 2.0 * b.secondary_cy,
+        cz2s: 2.0 * b.secondary_cz,
+        arm2s: b.secondary_arm * b.secondary_arm,
+        yaw_damping: b.yaw_damping,
+    }
+}
+
 /// The kernel constants of candidate `c`.
 pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
     c.validate()?;
@@ -345,5 +365,31 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         speed_ramp: p.integration.speed_ramp,
         ramp_start: p.integration.ramp_start / c.speed,
         nadal_limit: cc.nadal_limit,
+        ..bogie_fields(p)
     })
+}
+
+/// The model constants' vehicle fields: `wheelsets` and, in the bogie model, the bogie's
+/// (zero in the wheelset model, which never reads them).
+fn bogie_fields(p: &Params) -> ModelScalars {
+    if p.vehicle.model != crate::params::Model::Bogie {
+        return ModelScalars { wheelsets: 1.0, ..ModelScalars::default() };
+    }
+    let b = bogie_scalars(p);
+    ModelScalars {
+        wheelsets: 2.0,
+        frame_mass: b.frame_mass,
+        frame_ixx: b.frame_ixx,
+        frame_iyy: b.frame_iyy,
+        frame_izz: b.frame_izz,
+        semi_wheelbase: b.semi_wheelbase,
+        sec_kx2: b.kx2s,
+        sec_ky2: b.ky2s,
+        sec_kz2: b.kz2s,
+        sec_cy2: b.cy2s,
+        sec_cz2: b.cz2s,
+        sec_arm2: b.arm2s,
+        yaw_damping: b.yaw_damping,
+        ..ModelScalars::default()
+    }
 }

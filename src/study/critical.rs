@@ -502,6 +502,7 @@ mod tests {
                     max_y_over_q: 0.0,
                     nadal_limit: None,
                     steps: 1,
+                    bogie: None,
                 })
                 .collect())
         };

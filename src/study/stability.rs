@@ -179,21 +179,7 @@ pub fn setup(
 
 /// The bogie's constants from the parameters' `[bogie]`.
 pub fn bogie_scalars(p: &Params) -> BogieScalars {
-    let b = &p.bogie;
-    BogieScalars {
-        frame_mass: b.frame_mass,
-        frame_ixx: b.frame_ixx,
-        frame_iyy: b.frame_iyy,
-        frame_izz: b.frame_izz,
-        semi_wheelbase: b.semi_wheelbase,
-        kx2s: 2.0 * b.secondary_kx,
-        ky2s: 2.0 * b.secondary_ky,
-        kz2s: 2.0 * b.secondary_kz,
-        cy2s: 2.0 * b.secondary_cy,
-        cz2s: 2.0 * b.secondary_cz,
-        arm2s: b.secondary_arm * b.secondary_arm,
-        yaw_damping: b.yaw_damping,
-    }
+    crate::sim::setup::bogie_scalars(p)
 }
 
 fn wheelset_system<'a>(model: &ModelScalars, site: Site<'a>) -> System<'a> {

@@ -2,6 +2,7 @@
 //! of the library instead of one per file; `cargo test --release NAME` filters by
 //! module path, e.g. `parity::` or `gpu::`).
 
+mod bogie;
 mod cli;
 mod common;
 mod critical_speed;

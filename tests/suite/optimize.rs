@@ -107,6 +107,7 @@ fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
         max_y_over_q: 0.2,
         nadal_limit: Some(1.85),
         steps: 1,
+        bogie: None,
     };
     assert_eq!(t.constraints(&o).len(), t.count());
     assert!(t.satisfied(&o), "{:?}", t.constraints(&o));
