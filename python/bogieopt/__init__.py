@@ -299,8 +299,8 @@ def evaluate(
     ``progress``: True for a bar (tqdm if installed, else a line on stderr) or a callable
     ``f(done, total)`` in candidate-steps. ``block``: candidates per streamed block (Ctrl-C
     stops between blocks; the numbers do not depend on it). Other keywords are ``batch``'s
-    flags: ``irregularity``, ``lateral_amplitude``, ``rails``, ``geometry``, ``dt``,
-    ``grid``, ``bound``, ``run_in``, ``precision``, ``adapter``.
+    flags: ``irregularity``, ``lateral_amplitude``, ``rails``, ``geometry``, ``model``
+    (wheelset or bogie), ``dt``, ``grid``, ``bound``, ``run_in``, ``precision``, ``adapter``.
 
     Returns a dict of NumPy arrays in input order: the input columns and
     :data:`BATCH_OUTPUTS` (``wear`` N, ``comfort`` m/s^2, ``safety`` N, ``safety_limit``
@@ -341,8 +341,11 @@ def simulate(
     paper's 1e5, 1e3, 1e5). ``speed`` m/s (default the scenario's). With ``trace=True``
     the dict has ``trace``: the time histories at the record interval as NumPy arrays
     (``t_s``, ``y_m``, ``psi_rad``, creepages, contact forces, wear number, …; names
-    carry their units). Other keywords are ``simulate``'s flags (``length``,
-    ``irregularity``, ``geometry``, ``backend``, …)."""
+    carry their units). ``model="bogie"`` runs the bogie (two wheelsets in a free frame):
+    the dict then has ``wheelsets`` (leading first) and ``frame``, each with the mean and
+    largest |y| (m) and yaw (rad), a wheelset's Γw part and Γs, and the trace has the
+    ``trail_*`` and ``frame_*`` columns. Other keywords are ``simulate``'s flags
+    (``length``, ``irregularity``, ``geometry``, ``model``, ``backend``, …)."""
     with _Workdir() as w:
         argv = ["simulate", "--json", "--scenario", scenario] + w.config(config)
         argv += _flags(dict(damping=damping, speed=speed, seed=seed, **options))

@@ -173,6 +173,19 @@ def test_simulate_and_its_trace_agree_with_the_command(tmp_path):
     assert same_bits(got["trace"]["y_m"], data[:, header.index("y_m")])
 
 
+def test_simulate_runs_the_bogie_as_the_command_does(tmp_path):
+    r = cli(["simulate", "--scenario", "P3", "--model", "bogie", "--length", "30", "--json"])
+    assert r.returncode == 0, r.stderr
+    ref = json.loads(r.stdout)
+    got = bogieopt.simulate("P3", model="bogie", length=30)
+    assert got["model"] == "bogie" and len(got["wheelsets"]) == 2 and "frame" in got
+    for k in ["wear", "comfort", "safety"]:
+        assert same_bits([got[k]], [ref[k]]), k
+    # Gamma_w of the bogie is the sum of its wheelsets' parts.
+    parts = [w["wear"] for w in got["wheelsets"]]
+    assert abs(sum(parts) - got["wear"]) <= 1e-12 * got["wear"]
+
+
 def test_map_and_montecarlo_agree_with_their_commands(tmp_path):
     args = dict(cy="1e3,1e5", speed="20", irregularity="low", length=30, run_in=10)
     r = cli(["map", "--cy", "1e3,1e5", "--speed", "20", "--irregularity", "low", "--length", "30", "--run-in", "10",

@@ -127,6 +127,13 @@ pub fn simulate_one(c: &Candidate, trace: Option<&mut dyn FnMut(&TraceRow)>) -> 
 /// this, so they never know which.
 pub trait EvaluateCandidates {
     fn evaluate_candidates(&mut self, cands: &[Candidate]) -> Result<Vec<Outcome>, SimError>;
+
+    /// Each candidate run as it is: what [`EvaluateCandidates::evaluate_candidates`] does
+    /// for a plain evaluator; an ensemble (robust or route objectives) passes the runs to
+    /// its inner evaluator instead of expanding them (the speed search's stability probes).
+    fn evaluate_runs(&mut self, cands: &[Candidate]) -> Result<Vec<Outcome>, SimError> {
+        self.evaluate_candidates(cands)
+    }
 }
 
 impl EvaluateCandidates for Evaluator {

@@ -69,6 +69,16 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
             return bad("--scenario", "scenarios", entry.clone(), "each scenario once".into());
         }
     }
+    if let Some(m) = s.stability_margin {
+        if !(m.is_finite() && (1.0..=2.0).contains(&m)) {
+            return bad(
+                "--stability-margin",
+                "stability_margin",
+                crate::params::fmt_num(m),
+                "0 (no check) or 1 <= value <= 2".into(),
+            );
+        }
+    }
     if !(4..=MAX_POPULATION).contains(&s.population) {
         return bad("--pop", "population", s.population.to_string(), format!("4..={MAX_POPULATION}"));
     }

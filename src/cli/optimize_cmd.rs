@@ -1,6 +1,6 @@
 //! `bogieopt optimize`: the paper's damper optimisation with the maximum-speed search.
 
-use super::args::parse_positive;
+use super::args::{parse_non_negative, parse_positive};
 use super::optimize_check::{check_settings, Origin};
 use super::run_options::ExecOptions;
 use super::run_options::RunOptions;
@@ -42,6 +42,13 @@ pub struct OptimizeArgs {
     /// Lowest speed the search tries, m/s.
     #[arg(long, default_value_t = 5.0, value_parser = parse_positive, allow_hyphen_values = true)]
     pub vmin: f64,
+    /// Stability margin of the speed search: a design counts at speed V only if it is
+    /// stable at this multiple of V (EN 14363 checks 1.1 × the admissible speed): a 5 mm
+    /// lateral disturbance on ideal tangent track, 500 m settling, max |y| over the next
+    /// 100 m at most 0.5 mm (`critical-speed --method grid`'s test). 0: no check (the
+    /// paper's procedure).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.1, value_parser = parse_non_negative, allow_hyphen_values = true)]
+    pub stability_margin: f64,
     /// Speed search: step (the paper's loop) or bisect (faster; 0.5 m/s tolerance).
     #[arg(long, default_value = "step", value_name = "step|bisect")]
     pub speed_search: String,
@@ -261,6 +268,7 @@ fn settings(a: &OptimizeArgs) -> anyhow::Result<OptimizeSettings> {
         gpu: a.exec.gpu(),
         robust: a.robust.map(|k| Robust { realisations: k, stat: a.robust_stat }),
         route,
+        stability_margin: (a.stability_margin != 0.0).then_some(a.stability_margin),
     })
 }
 
@@ -333,15 +341,16 @@ fn route_comparison(ck: &Checkpoint, eval: &mut Evaluator) -> anyhow::Result<Opt
 fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&'static str>> {
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
     // front.csv: every final-front member of the run at each scenario's V*.
-    let mut csv =
-        String::from("scenario,speed_m_s,cx_N_s_m,cy_N_s_m,cz_N_s_m,wear_N,comfort_m_s2,safety_N,feasible,status\n");
+    let mut csv = String::from(
+        "scenario,speed_m_s,cx_N_s_m,cy_N_s_m,cz_N_s_m,wear_N,comfort_m_s2,safety_N,feasible,stable,status\n",
+    );
     for sp in &ck.scenarios {
         let v = sp.result.as_ref().and_then(|r| r.v_max);
         let trial = sp.trials.iter().find(|t| Some(t.speed) == v).or_else(|| sp.trials.last());
         if let Some(t) = trial {
             for m in &t.front {
                 csv.push_str(&format!(
-                    "{},{},{},{},{},{},{},{},{},{}\n",
+                    "{},{},{},{},{},{},{},{},{},{},{}\n",
                     sp.name,
                     t.speed,
                     m.dampers[0],
@@ -351,6 +360,7 @@ fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&
                     m.comfort,
                     m.safety,
                     m.feasible,
+                    m.stable.map_or("unchecked", |b| if b { "true" } else { "false" }),
                     m.status.replace(',', ";")
                 ));
             }

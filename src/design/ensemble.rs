@@ -235,6 +235,10 @@ impl EvaluateCandidates for Ensemble<'_> {
     fn evaluate_candidates(&mut self, cands: &[Candidate]) -> Result<Vec<Outcome>, SimError> {
         Ok(self.evaluate_legs(cands)?.iter().map(|legs| self.over_legs(legs)).collect())
     }
+
+    fn evaluate_runs(&mut self, cands: &[Candidate]) -> Result<Vec<Outcome>, SimError> {
+        self.inner.evaluate_runs(cands)
+    }
 }
 
 #[cfg(test)]

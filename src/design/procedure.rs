@@ -1,6 +1,8 @@
 //! The paper's procedure (§2.3, SPEC §8) for one or more scenarios: at a speed, optimise
 //! the dampers; if no feasible design exists, lower the speed (step of ΔV, or bisection)
-//! and repeat. d* is the feasible member of minimum Γw in the final front. Every
+//! and repeat. d* is the feasible member of minimum Γw in the final front (with the
+//! stability check, `OptimizeSettings::stability_margin`, the feasible member stable at
+//! the margin × the speed; a speed where none is stable is infeasible). Every
 //! generation ends with an atomic checkpoint, so an interrupted run resumes to the same
 //! result as an uninterrupted one.
 
@@ -71,6 +73,12 @@ pub struct OptimizeSettings {
     /// `scenarios` optimises one design for the weighted wear over these legs.
     #[serde(default)]
     pub route: Option<Vec<RouteLeg>>,
+    /// The speed search's stability check (issue 19): a design counts at speed V only if
+    /// it is stable at this margin × V (EN 14363: 1.1), judged as `critical-speed`'s grid
+    /// method judges a speed (`sim::setup::StabilityProbe`). None: no check (also the
+    /// checkpoints written before it existed).
+    #[serde(default)]
+    pub stability_margin: Option<f64>,
 }
 
 /// Name of the route-wide entry among `OptimizeSettings::scenarios`.
@@ -100,6 +108,10 @@ pub struct Member {
     pub safety: f64,
     pub feasible: bool,
     pub status: String,
+    /// Stable at the stability margin × the speed (None: not checked, as for members
+    /// that fail the objective thresholds or runs without the check).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stable: Option<bool>,
 }
 
 /// The result of one optimisation at one speed.
@@ -162,6 +174,9 @@ pub struct ScenarioResult {
     pub seconds: f64,
     /// Median optimiser time per generation outside the batch evaluations, s.
     pub optimiser_seconds_per_generation: f64,
+    /// The speed at which d* was checked stable (the stability margin × V*), m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stable_at: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -348,8 +363,45 @@ fn front_members(opt: &AnyOpt, problem: &mut DamperProblem) -> anyhow::Result<Ve
             safety: o.safety,
             feasible: problem.thresholds.satisfied(o),
             status: o.status.label(),
+            stable: None,
         })
         .collect())
+}
+
+/// The highest speed a stability probe runs at, m/s (`Candidate::validate`'s bound).
+const MAX_PROBE_SPEED: f64 = 150.0;
+
+/// The speed at which designs run at `v` are checked for stability under `margin`.
+pub fn probe_speed(margin: f64, v: f64) -> f64 {
+    (margin * v).min(MAX_PROBE_SPEED)
+}
+
+/// Marks each feasible member of `front` stable or not at `speed` (one batch of
+/// `StabilityProbe` runs of `base` with the member's dampers).
+fn mark_stability(
+    front: &mut [Member],
+    base: &Candidate,
+    speed: f64,
+    eval: &mut dyn EvaluateCandidates,
+) -> anyhow::Result<()> {
+    let probe = crate::sim::setup::StabilityProbe::default();
+    let judged: Vec<usize> = (0..front.len()).filter(|&i| front[i].feasible).collect();
+    if judged.is_empty() {
+        return Ok(());
+    }
+    let cands: Vec<Candidate> = judged
+        .iter()
+        .map(|&i| {
+            let d = &front[i].dampers;
+            probe.candidate(&Candidate { dampers: [d[0], d[1], d[2]], ..base.clone() }, speed)
+        })
+        .collect();
+    // Each probe is one run on tangent track (not a robust or route ensemble of it).
+    let outs = eval.evaluate_runs(&cands)?;
+    for (&i, o) in judged.iter().zip(&outs) {
+        front[i].stable = Some(probe.stable(o));
+    }
+    Ok(())
 }
 
 /// Runs (or resumes) everything in `ck` on an evaluator of its settings' backend and
@@ -518,6 +570,7 @@ fn run_scenario(
             evaluations: trials.iter().map(|t| t.evaluations).sum(),
             seconds: trials.iter().map(|t| t.seconds).sum(),
             optimiser_seconds_per_generation: trials.iter().map(|t| t.optimiser_seconds).sum::<f64>() / gens as f64,
+            stable_at: s.stability_margin.zip(result.max_admissible_speed).map(|(m, v)| probe_speed(m, v)),
         });
         save(entry)?;
     }
@@ -579,10 +632,14 @@ fn run_speed(
         }
         opt.step(&mut problem);
     }
-    let front = front_members(&opt, &mut problem)?;
+    let mut front = front_members(&opt, &mut problem)?;
+    if let Some(margin) = s.stability_margin {
+        mark_stability(&mut front, &problem.base, probe_speed(margin, v), &mut *problem.eval)?;
+    }
+    // d*: the feasible (and, with the check, stable) member of least Γw.
     let best = front
         .iter()
-        .filter(|m| m.feasible)
+        .filter(|m| m.feasible && m.stable != Some(false))
         .min_by(|a, b| {
             a.wear
                 .total_cmp(&b.wear)

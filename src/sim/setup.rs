@@ -128,6 +128,56 @@ impl Candidate {
     }
 }
 
+/// How a design's stability at one speed is judged (the grid method of `critical-speed`
+/// and the speed search's check, issue 19): ideal track, no lateral irregularity, every
+/// body shifted laterally by `disturbance` at t = 0, `settle` m run before a judged
+/// `window` m; stable where the run survives and max |y| in the window stays below
+/// `threshold`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StabilityProbe {
+    /// m.
+    pub disturbance: f64,
+    /// m.
+    pub settle: f64,
+    /// m.
+    pub window: f64,
+    /// m.
+    pub threshold: f64,
+}
+
+impl Default for StabilityProbe {
+    /// 5 mm disturbance, 500 m settling, 100 m judged, 0.5 mm threshold.
+    fn default() -> Self {
+        StabilityProbe { disturbance: 0.005, settle: 500.0, window: 100.0, threshold: 5e-4 }
+    }
+}
+
+impl StabilityProbe {
+    /// The parameters of a probe run: `base` on ideal track, no lateral irregularity,
+    /// run-in = settle, length = window, the disturbance at t = 0.
+    pub fn params(&self, base: &Params) -> Params {
+        let mut p = base.clone();
+        p.track.vertical = crate::params::VerticalLevel::Name("ideal".into());
+        p.track.lateral_amplitude = 0.0;
+        p.track.run_in = self.settle;
+        p.track.length = self.window;
+        p.integration.initial_lateral = self.disturbance;
+        p
+    }
+
+    /// The probe of design `c` at `speed` on tangent track (EN 14363 judges stability on
+    /// straight track): its parameters, model, geometry and dampers.
+    pub fn candidate(&self, c: &Candidate, speed: f64) -> Candidate {
+        let scenario = Scenario { radius: f64::INFINITY, cant_deg: 0.0, ..c.scenario.clone() };
+        Candidate { params: Arc::new(self.params(&c.params)), scenario, speed, ..c.clone() }
+    }
+
+    /// Whether outcome `o` of a probe run is stable.
+    pub fn stable(&self, o: &crate::sim::Outcome) -> bool {
+        o.status.is_ok() && o.max_lateral_displacement <= self.threshold
+    }
+}
+
 /// Normal-contact reference quantities shared by the model and the tests.
 #[derive(Clone, Copy, Debug)]
 pub struct StaticContact {

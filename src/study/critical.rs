@@ -14,7 +14,7 @@
 //! constant). See docs/geometry.md.
 
 use super::StudyError;
-use crate::params::{Params, VerticalLevel};
+use crate::params::Params;
 use crate::sim::{Candidate, Outcome, SimError, Status, TraceRow};
 use std::sync::Arc;
 
@@ -166,12 +166,13 @@ pub fn run_params(spec: &CriticalSpec, base: &Params) -> Result<Params, StudyErr
     if !(spec.disturbance.is_finite() && spec.disturbance.abs() <= 0.012 && spec.disturbance != 0.0) {
         return Err(invalid("--disturbance", spec.disturbance, "0 < |value| <= 0.012 m"));
     }
-    let mut p = base.clone();
-    p.track.vertical = VerticalLevel::Name("ideal".into());
-    p.track.lateral_amplitude = 0.0;
-    p.track.run_in = spec.settle;
-    p.track.length = spec.window;
-    p.integration.initial_lateral = spec.disturbance;
+    let probe = crate::sim::setup::StabilityProbe {
+        disturbance: spec.disturbance,
+        settle: spec.settle,
+        window: spec.window,
+        threshold: spec.threshold,
+    };
+    let p = probe.params(base);
     p.validate().map_err(SimError::from)?;
     p.scenario(&spec.scenario).map_err(|_| {
         let names: Vec<&str> = p.scenario.iter().map(|s| s.name.as_str()).collect();

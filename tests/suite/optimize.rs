@@ -116,3 +116,44 @@ fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
     let g = t.constraints(&o);
     assert!((g[1] - 0.1).abs() < 1e-12, "normalised violation 2 rms / limit - 1 = 0.1: {g:?}");
 }
+
+/// The speed search respects stability (issue 19, part 4). The conicity geometry (λ = 0.15)
+/// on P1 from 60 m/s: d0's nonlinear critical speed is about 39 m/s. With the check
+/// (margin 1.1), every design the search keeps is stable at 1.1 V, judged independently
+/// by `critical-speed`'s grid test at that one speed; designs the check rejected exist
+/// (the check acts); and the speed found is no higher than without the check.
+#[test]
+fn speed_search_keeps_only_designs_stable_at_the_margin() {
+    use bogieopt::batch::{Backend, Evaluator};
+    use bogieopt::study::critical::{critical_speed, CriticalSpec};
+    let mut p = params();
+    p.contact.geometry = bogieopt::params::Geometry::Conicity;
+    let mut s = settings(&["P1"]);
+    s.vmax = Some(60.0);
+    s.dv = 10.0;
+    s.population = 6;
+    s.generations = 2;
+    s.stability_margin = Some(1.1);
+    let mut ck = Checkpoint::new(s.clone(), p.clone());
+    run(&mut ck, |_| Ok(()), |_| {}).unwrap();
+    let r = ck.scenarios[0].result.clone().unwrap();
+    let trials = &ck.scenarios[0].trials;
+    let rejected = trials.iter().flat_map(|t| &t.front).filter(|m| m.stable == Some(false)).count();
+    eprintln!("V* = {:?}, d* = {:?}, speeds {:?}, {rejected} members rejected", r.v_max, r.d_star, r.speeds_tried);
+    assert!(rejected > 0, "the check rejected nothing: {:?}", trials.iter().map(|t| &t.front).collect::<Vec<_>>());
+    let (v, d) = (r.v_max.expect("a stable design at some speed"), r.d_star.unwrap());
+    assert_eq!(r.stable_at, Some(1.1 * v));
+    // The grid method's test at 1.1 V*: one constant-speed lane from the 5 mm disturbance.
+    let spec =
+        CriticalSpec { dampers: Some(d), v_min: 1.1 * v - 0.5, v_max: 1.1 * v, step: 0.5, ..CriticalSpec::new("P1") };
+    let mut ev = Evaluator::new(Backend::Simd, Some(2)).unwrap();
+    let c = critical_speed(&spec, &p, &mut |c: &[_]| ev.evaluate(c, None)).unwrap();
+    let top = c.points.iter().find(|q| (q.speed - 1.1 * v).abs() < 1e-9).expect("1.1 V* evaluated");
+    assert!(!top.hunting, "d* {d:?} hunts at {} m/s: {:?}", 1.1 * v, top);
+    // Without the check the search stops at the same speed or a higher one.
+    let mut ck0 = Checkpoint::new(bogieopt::design::procedure::OptimizeSettings { stability_margin: None, ..s }, p);
+    run(&mut ck0, |_| Ok(()), |_| {}).unwrap();
+    let v0 = ck0.scenarios[0].result.clone().unwrap().v_max.unwrap();
+    eprintln!("without the check: V* = {v0}");
+    assert!(v0 >= v);
+}

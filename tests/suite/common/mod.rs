@@ -34,6 +34,7 @@ pub fn settings(scenarios: &[&str]) -> OptimizeSettings {
         gpu: Default::default(),
         robust: None,
         route: None,
+        stability_margin: None,
     }
 }
 
