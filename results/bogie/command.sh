@@ -1,12 +1,39 @@
 #!/usr/bin/env bash
 # The commands that made this folder (from the repository root, release build), issue 19:
-# the paper's study on the bogie (two wheelsets in a free frame, `--model bogie`).
+# the paper's study on the bogie (two wheelsets in a free frame, `--model bogie`), with the
+# speed search's stability check at its default (--stability-margin 1.1).
 set -euo pipefail
 cd "$(dirname "$0")"
 B=../../target/release/bogieopt
-# Table 4 on the bogie: the paper's settings (paper geometry), then the profile geometry.
-{ time $B optimize --scenario all --model bogie --out table4_paper > table4_paper.stdout 2> table4_paper.stderr ; } 2> table4_paper.time
-{ time $B optimize --scenario all --model bogie --geometry profile --out table4_profile > table4_profile.stdout 2> table4_profile.stderr ; } 2> table4_profile.time
-# Figure 2's map on the bogie (P1, Cy = 0, 1e3, 1e4, 1e5; 20..60 m/s; three irregularity levels).
+dstar() { python3 -c "import json,sys; s=json.load(open('$1/summary.json')); r=[x for x in s['scenarios'] if x['scenario']=='$2'][0]; print(','.join('%.4g'%v for v in r['d_star']))"; }
+vstar() { python3 -c "import json,sys; s=json.load(open('$1/summary.json')); r=[x for x in s['scenarios'] if x['scenario']=='$2'][0]; print(r['v_max'])"; }
+# 1. Table 4 on the bogie, the paper's settings (paper geometry).
+$B optimize --scenario all --model bogie --out table4_paper > table4_paper.stdout 2> table4_paper.stderr
+# 2. Figure 2's map on the bogie (P1, Cy = 0, 1e3, 1e4, 1e5; 20..60 m/s; three irregularity levels).
 mkdir -p figure2
-{ time $B map --model bogie --output figure2/figure2_bogie.csv --plots figure2 > figure2/stdout.txt ; } 2> figure2/time.txt
+$B map --model bogie --output figure2/figure2_bogie.csv --plots figure2 > figure2/stdout.txt
+# 3. Monte Carlo of P1 and P5 at d0 and at their d* (paper geometry), 200 realisations each.
+mkdir -p montecarlo
+for P in P1 P5; do
+  V=$(vstar table4_paper $P); D=$(dstar table4_paper $P)
+  $B montecarlo --model bogie --scenario $P --speed $V --damping 1e5,1e3,1e5 --realisations 200 --seed 1 --json \
+    --output montecarlo/${P}_d0.csv --plots montecarlo/${P}_d0 > montecarlo/${P}_d0.summary.json
+  $B montecarlo --model bogie --scenario $P --speed $V --damping $D --realisations 200 --seed 1 --json \
+    --output montecarlo/${P}_dstar.csv --plots montecarlo/${P}_dstar > montecarlo/${P}_dstar.summary.json
+done
+# 4. Linear critical speed of d0 and of each scenario's d* (tangent track), paper geometry.
+mkdir -p stability
+$B stability --model bogie --geometry paper --json --speeds lin:5:150:146 > stability/paper_d0.json
+for P in P1 P2 P3 P4 P5; do
+  $B stability --model bogie --geometry paper --damping $(dstar table4_paper $P) --speeds lin:5:150:146 --json > stability/paper_dstar_$P.json
+done
+# 5. Table 4 on the bogie with the profile geometry.
+$B optimize --scenario all --model bogie --geometry profile --out table4_profile > table4_profile.stdout 2> table4_profile.stderr
+$B stability --model bogie --geometry profile --json --speeds lin:5:150:146 > stability/profile_d0.json
+for P in P1 P2 P3 P4 P5; do
+  $B stability --model bogie --geometry profile --damping $(dstar table4_profile $P) --speeds lin:5:150:146 --json > stability/profile_dstar_$P.json
+done
+# 6. Nonlinear critical speed (GENSYS ramp from 100 m/s) of d0 and of P1's d*, profile geometry.
+$B critical-speed --model bogie --json --output stability/critical_ramp_profile_d0.csv > stability/critical_ramp_profile_d0.json
+$B critical-speed --model bogie --damping $(dstar table4_profile P1) --json --output stability/critical_ramp_profile_dstar_P1.csv > stability/critical_ramp_profile_dstar_P1.json
+echo done

@@ -108,7 +108,12 @@ pub enum Sink {
 impl Sink {
     pub fn open(path: Option<&Path>, json: bool) -> anyhow::Result<(study::Format, Sink)> {
         Ok(match path {
-            Some(p) => (study::Format::of_path(p), Sink::File(crate::io::OutputFile::create(p)?)),
+            Some(p) => {
+                // The same checks as every other command's output (a folder, a read-only
+                // file, a missing folder: exit 2 naming --output), before any row.
+                crate::io::check_writable(p, "--output")?;
+                (study::Format::of_path(p), Sink::File(crate::io::OutputFile::create(p)?))
+            }
             None => (
                 if json { study::Format::Json } else { study::Format::Csv },
                 Sink::Stdout(BufWriter::new(std::io::stdout())),

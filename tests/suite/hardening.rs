@@ -814,3 +814,93 @@ fn a_map_speed_beyond_the_run_limits_is_refused_before_any_row() {
     assert!(o.stdout.is_empty(), "rows were printed: {}", String::from_utf8_lossy(&o.stdout));
     assert!(!out.exists(), "the output was written");
 }
+
+// ---- issue 21, 1: the study commands' outputs follow the same rules as `batch`'s ----
+
+/// `map`, `montecarlo` and `merge` write `--output` through `io::OutputFile`: a symbolic
+/// link is followed and stays a link, a fifo is streamed into and stays a fifo,
+/// `/dev/null` stays a device, a file's mode is kept, no temporary is left; a read-only
+/// file, a folder and a missing folder are refused (exit 2 naming `--output`) before any
+/// work, the old file intact.
+#[test]
+fn study_outputs_follow_links_stream_into_fifos_keep_modes_and_refuse_early() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let d = tmpdir("study-outputs");
+    let map = |out: &Path, extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["map", "--cy", "0,1e3", "--speed", "20", "--irregularity", "low", "--length", "50"]
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+        v.extend(["--run-in", "10", "--output", s(out)].iter().map(|a| a.to_string()));
+        v.extend(extra.iter().map(|a| a.to_string()));
+        v
+    };
+    let mc = |out: &Path| -> Vec<String> {
+        ["montecarlo", "--realisations", "2", "--length", "50", "--run-in", "10", "--scenario", "P5", "--output", s(out)]
+            .iter()
+            .map(|a| a.to_string())
+            .collect()
+    };
+    // Two shards of the map, for merge.
+    let (s1, s2) = (d.join("s1.csv"), d.join("s2.csv"));
+    for (f, sh) in [(&s1, "1/2"), (&s2, "2/2")] {
+        let o = run(&strs(&map(f, &["--shard", sh])));
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let merge = |out: &Path| -> Vec<String> {
+        ["merge", s(&s1), s(&s2), "--output", s(out)].iter().map(|a| a.to_string()).collect()
+    };
+    type Args<'a> = Box<dyn Fn(&Path) -> Vec<String> + 'a>;
+    let commands: Vec<(&str, Args)> =
+        vec![("map", Box::new(|p: &Path| map(p, &[]))), ("montecarlo", Box::new(mc)), ("merge", Box::new(merge))];
+    for (name, args) in &commands {
+        let sub = d.join(name);
+        std::fs::create_dir_all(&sub).unwrap();
+        // A regular file first: the reference bytes.
+        let plain = sub.join("plain.csv");
+        let o = run(&strs(&args(&plain)));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let reference = std::fs::read_to_string(&plain).unwrap();
+        assert!(reference.lines().count() >= 3, "{name}: {reference}");
+        // A symbolic link: the target is replaced, the link stays a link.
+        let target = sub.join("target.csv");
+        std::fs::write(&target, "old\n").unwrap();
+        let link = sub.join("link.csv");
+        std::os::unix::fs::symlink("target.csv", &link).unwrap();
+        let o = run(&strs(&args(&link)));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "{name}: the link stays a link");
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), reference, "{name}: through the link");
+        // A fifo: streamed into, the same bytes, still a fifo.
+        let fifo = sub.join("pipe");
+        assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        let f2 = fifo.clone();
+        let reader = std::thread::spawn(move || std::fs::read_to_string(&f2).unwrap());
+        let o = run(&strs(&args(&fifo)));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert_eq!(reader.join().unwrap(), reference, "{name}: through the fifo");
+        assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "{name}: still a fifo");
+        // /dev/null stays a character device.
+        let o = run(&strs(&args(Path::new("/dev/null"))));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+        // A mode-600 file keeps its mode.
+        let private = sub.join("private.csv");
+        std::fs::write(&private, "old\n").unwrap();
+        std::fs::set_permissions(&private, std::fs::Permissions::from_mode(0o600)).unwrap();
+        let o = run(&strs(&args(&private)));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert_eq!(std::fs::metadata(&private).unwrap().permissions().mode() & 0o777, 0o600, "{name}");
+        assert_eq!(std::fs::read_to_string(&private).unwrap(), reference);
+        // Refused before any work, the old file intact: read-only, a folder, a missing folder.
+        let ro = sub.join("readonly.csv");
+        std::fs::write(&ro, "old\n").unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+        let limit = Duration::from_secs(20);
+        assert_user_error(&strs(&args(&ro)), &["--output", "read-only"], limit);
+        assert_eq!(std::fs::read_to_string(&ro).unwrap(), "old\n", "{name}");
+        assert_user_error(&strs(&args(&sub)), &["--output"], limit);
+        assert_user_error(&strs(&args(&sub.join("nodir").join("x.csv"))), &["--output"], limit);
+        assert!(temporaries(&sub).is_empty(), "{name}: {:?}", temporaries(&sub));
+    }
+}
