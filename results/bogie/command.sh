@@ -27,13 +27,20 @@ $B stability --model bogie --geometry paper --json --speeds lin:5:150:146 > stab
 for P in P1 P2 P3 P4 P5; do
   $B stability --model bogie --geometry paper --damping $(dstar table4_paper $P) --speeds lin:5:150:146 --json > stability/paper_dstar_$P.json
 done
-# 5. Table 4 on the bogie with the profile geometry.
-$B optimize --scenario all --model bogie --geometry profile --out table4_profile > table4_profile.stdout 2> table4_profile.stderr
-$B stability --model bogie --geometry profile --json --speeds lin:5:150:146 > stability/profile_d0.json
-for P in P1 P2 P3 P4 P5; do
-  $B stability --model bogie --geometry profile --damping $(dstar table4_profile $P) --speeds lin:5:150:146 --json > stability/profile_dstar_$P.json
+# 5. Monte Carlo of P1 and P5 at d0 and d*, 1000 realisations each (the same realisations
+#    0..999 of seed 1 for both designs, so the differences are paired).
+for P in P1 P5; do
+  V=$(vstar table4_paper $P); D=$(dstar table4_paper $P)
+  $B montecarlo --model bogie --scenario $P --speed $V --damping 1e5,1e3,1e5 --realisations 1000 --seed 1 --json \
+    --output montecarlo/${P}_d0_1000.csv > montecarlo/${P}_d0_1000.summary.json
+  $B montecarlo --model bogie --scenario $P --speed $V --damping $D --realisations 1000 --seed 1 --json \
+    --output montecarlo/${P}_dstar_1000.csv > montecarlo/${P}_dstar_1000.summary.json
 done
-# 6. Nonlinear critical speed (GENSYS ramp from 100 m/s) of d0 and of P1's d*, profile geometry.
+# 6. The profile geometry: linear and nonlinear (GENSYS ramp from 100 m/s) critical speed of
+#    d0 and of the paper-geometry P1 d* (Table 4 on the profiles is left for a later run).
+D1=$(dstar table4_paper P1)
+$B stability --model bogie --geometry profile --json --speeds lin:5:150:146 > stability/profile_d0.json
+$B stability --model bogie --geometry profile --damping $D1 --json --speeds lin:5:150:146 > stability/profile_paper_dstar_P1.json
 $B critical-speed --model bogie --json --output stability/critical_ramp_profile_d0.csv > stability/critical_ramp_profile_d0.json
-$B critical-speed --model bogie --damping $(dstar table4_profile P1) --json --output stability/critical_ramp_profile_dstar_P1.csv > stability/critical_ramp_profile_dstar_P1.json
+$B critical-speed --model bogie --damping $D1 --json --output stability/critical_ramp_profile_paper_dstar_P1.csv > stability/critical_ramp_profile_paper_dstar_P1.json
 echo done

@@ -64,7 +64,7 @@ pub fn run(a: MergeArgs) -> anyhow::Result<()> {
         w.finish(summary.as_ref().map(|s| s.to_json()).as_ref())?.commit()?;
     }
     if let Some(s) = &summary {
-        print_summary(&merged.header, s, a.json);
+        print_summary(&merged.header, s, None, a.json);
     }
     crate::errln!(
         "merged {shards} shards of a {kind} of {} points in {:.2} s",

@@ -29,6 +29,12 @@ pub struct MonteCarloArgs {
     /// the `batch` row with this seed and realisation = k.
     #[arg(long, value_name = "SEED", allow_hyphen_values = true)]
     pub seed: Option<u64>,
+    /// A second design CX,CY,CZ (N s/m) run on the same realisations: the summary adds the
+    /// paired difference of Γw (this design minus that one: mean, sd, se, 95 % CI), the
+    /// fraction of realisations where the compared design wears less, and a paired t-test.
+    /// Its rows are not written. Needs the whole study (no --shard).
+    #[arg(long, value_name = "CX,CY,CZ", value_parser = parse_damping, allow_hyphen_values = true)]
+    pub compare: Option<[f64; 3]>,
     /// Write one row per realisation here (atomically, streamed): JSON if the name ends in
     /// .json (with the summary), CSV otherwise.
     #[arg(long, value_name = "FILE")]
@@ -54,8 +60,24 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
         seed: a.seed,
         realisations: a.realisations,
     };
-    let mc = MonteCarloStudy::new(&spec, base, &backend.label(a.exec.gpu().precision)).map_err(cli_err)?;
+    let label = backend.label(a.exec.gpu().precision);
+    let mc = MonteCarloStudy::new(&spec, base.clone(), &label).map_err(cli_err)?;
     let shard = a.study.shard.unwrap_or(Shard::ALL);
+    // The compared design: checked (and the whole-study rule) before any output is touched.
+    let compared = match a.compare {
+        Some(d) if shard != Shard::ALL => {
+            return Err(usage(format!(
+                "--compare {},{},{}: the paired comparison needs the whole study (no --shard)",
+                d[0], d[1], d[2]
+            )))
+        }
+        Some(d) => Some((
+            d,
+            MonteCarloStudy::new(&MonteCarloSpec { dampers: Some(d), ..spec.clone() }, base, &label)
+                .map_err(cli_err)?,
+        )),
+        None => None,
+    };
     let header = mc.header(shard);
     let n = shard.len_of(mc.realisations);
     // The chart folder and the whole-study rule are checked before any output is touched.
@@ -73,20 +95,31 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
         None => None,
     };
     let start = std::time::Instant::now();
-    let (bar, mut eval) = evaluator(&a.exec, backend, n)?;
+    let (bar, mut eval) = evaluator(&a.exec, backend, if compared.is_some() { 2 * n } else { n })?;
     let values = mc
         .run(shard, a.study.block, &mut eval, |_k, r| match writer.as_mut() {
             Some(w) => w.push(r).map_err(|e| study::StudyError::Io(e.to_string())),
             None => Ok(()),
         })
         .map_err(cli_err)?;
+    let paired = match &compared {
+        Some((d, other)) => {
+            let b = other.run(shard, a.study.block, &mut eval, |_k, _r| Ok(())).map_err(cli_err)?;
+            Some((*d, study::stats::paired(&values.wear_all, &b.wear_all)))
+        }
+        None => None,
+    };
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let summary = values.summary();
-    if let Some(w) = writer {
-        w.finish(Some(&summary.to_json()))?.commit()?;
+    let mut summary_json = summary.to_json();
+    if let Some((d, p)) = &paired {
+        summary_json["compare"] = study::montecarlo::compare_json(*d, p);
     }
-    print_summary(&header, &summary, a.json);
+    if let Some(w) = writer {
+        w.finish(Some(&summary_json))?.commit()?;
+    }
+    print_summary(&header, &summary, paired.as_ref(), a.json);
     crate::errln!("{n} realisations (shard {shard} of {}), {wall:.2} s on backend {}", mc.realisations, backend.name());
     if let Some(dir) = &a.study.plots {
         montecarlo_charts(dir, &values)?;
@@ -94,13 +127,28 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The summary on standard output: a table, or JSON with the study header added.
-pub fn print_summary(header: &study::Header, s: &study::montecarlo::Summary, json: bool) {
+/// The summary on standard output: a table, or JSON with the study header added (and the
+/// `--compare` block where one was run).
+pub fn print_summary(
+    header: &study::Header,
+    s: &study::montecarlo::Summary,
+    paired: Option<&([f64; 3], study::stats::Paired)>,
+    json: bool,
+) {
     if json {
         let mut v = s.to_json();
+        if let Some((d, p)) = paired {
+            v["compare"] = study::montecarlo::compare_json(*d, p);
+        }
         v["study"] = serde_json::to_value(header).expect("header serialises");
         crate::outln!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         crate::out!("{}", s.to_text());
+        if let Some((d, p)) = paired {
+            crate::outln!(
+                "  against {:e},{:e},{:e} N s/m on the same {} realisations: Γw difference {:.6} N (sd {:.6}, se {:.6}, 95 % CI [{:.6}, {:.6}]), compared design lower on {} of {}, paired t {:.3}, p = {:.3e}",
+                d[0], d[1], d[2], p.n, p.mean, p.std, p.se, p.ci95[0], p.ci95[1], p.b_lower, p.n, p.t, p.p_two_sided
+            );
+        }
     }
 }

@@ -129,12 +129,15 @@ pub struct Values {
     /// Realisations with Γs above the Prud'homme limit or that failed (derailed/diverged).
     pub exceeded: u64,
     pub safety_limit: f64,
+    /// Γw of every realisation in order, NaN where it failed (the pairs of `--compare`).
+    pub wear_all: Vec<f64>,
 }
 
 impl Values {
     pub fn push(&mut self, r: &Row) {
         self.realisations += 1;
         self.safety_limit = r.safety_limit;
+        self.wear_all.push(if r.is_ok() { r.wear } else { f64::NAN });
         if r.is_ok() {
             self.wear.push(r.wear);
             self.comfort.push(r.comfort);
@@ -310,4 +313,21 @@ mod tests {
             .to_string();
         assert!(e.contains("--realisations 0"), "{e}");
     }
+}
+
+/// The `--compare` block of a Monte Carlo summary: design `a` (the study's) against `b`
+/// on the same realisations, Γw in N (differences a − b: positive where b wears less).
+pub fn compare_json(b: [f64; 3], p: &stats::Paired) -> Value {
+    json!({
+        "damping": b,
+        "pairs": p.n,
+        "wear_difference": {"mean": num(p.mean), "std": num(p.std), "se": num(p.se),
+            "ci95": [num(p.ci95[0]), num(p.ci95[1])]},
+        "compared_lower": p.b_lower,
+        "compared_lower_fraction": num(p.b_lower as f64 / p.n as f64),
+        "paired_t": num(p.t),
+        "p_two_sided": num(p.p_two_sided),
+        "test": "paired t-test on the Gamma_w differences (study design minus compared design) over the realisations where both ran",
+        "units": {"wear_difference": "N"},
+    })
 }

@@ -93,6 +93,135 @@ pub fn student_t_975(df: u64) -> f64 {
     }
 }
 
+/// A paired comparison of two designs on the same realisations: the differences
+/// d_k = a_k − b_k over the realisations where both ran (NaN marks one that failed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Paired {
+    /// Pairs compared.
+    pub n: u64,
+    /// Mean, sample standard deviation and standard error of d.
+    pub mean: f64,
+    pub std: f64,
+    pub se: f64,
+    /// 95 % Student-t interval of the mean difference.
+    pub ci95: [f64; 2],
+    /// Pairs where b is lower than a (design b "won").
+    pub b_lower: u64,
+    /// Paired t statistic mean/se and its two-sided p-value (Student's t, n − 1 degrees of
+    /// freedom); NaN below two pairs or where every difference is the same.
+    pub t: f64,
+    pub p_two_sided: f64,
+}
+
+/// The paired comparison of `a` against `b` (equal lengths, realisation by realisation).
+pub fn paired(a: &[f64], b: &[f64]) -> Paired {
+    assert_eq!(a.len(), b.len(), "paired values come in pairs");
+    let d: Vec<f64> = a.iter().zip(b).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| x - y).collect();
+    let n = d.len();
+    let nf = n as f64;
+    let mean = if n > 0 { sum(&d) / nf } else { f64::NAN };
+    let std = if n > 1 {
+        let dev: Vec<f64> = d.iter().map(|x| (x - mean) * (x - mean)).collect();
+        (sum(&dev) / (nf - 1.0)).sqrt()
+    } else {
+        f64::NAN
+    };
+    let se = std / nf.sqrt();
+    let h = student_t_975(n.saturating_sub(1) as u64) * se;
+    let t = if se > 0.0 { mean / se } else { f64::NAN };
+    Paired {
+        n: n as u64,
+        mean,
+        std,
+        se,
+        ci95: [mean - h, mean + h],
+        b_lower: d.iter().filter(|x| **x > 0.0).count() as u64,
+        t,
+        p_two_sided: student_t_two_sided_p(t, nf - 1.0),
+    }
+}
+
+/// P(|T| ≥ |t|) for Student's t with `df` degrees of freedom: the regularised incomplete
+/// beta function I_x(df/2, 1/2) at x = df/(df + t²) (Abramowitz & Stegun 26.7.1, 26.5.27).
+pub fn student_t_two_sided_p(t: f64, df: f64) -> f64 {
+    if !(t.is_finite() && df >= 1.0) {
+        return f64::NAN;
+    }
+    beta_regularized(0.5 * df, 0.5, df / (df + t * t))
+}
+
+/// ln Γ(x), x > 0: Lanczos (g = 7, nine coefficients; ~1e-15 relative).
+fn ln_gamma(x: f64) -> f64 {
+    const G: [f64; 9] = [
+        0.999_999_999_999_809_93,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_13,
+        -176.615_029_162_140_59,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_571_6e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Reflection: Γ(x) Γ(1 − x) = π / sin(πx).
+        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut a = G[0];
+    let t = x + 7.5;
+    for (i, g) in G.iter().enumerate().skip(1) {
+        a += g / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// The regularised incomplete beta function I_x(a, b) by its continued fraction (modified
+/// Lentz), on the side of x where it converges fast.
+fn beta_regularized(a: f64, b: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let front = (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
+    if x > (a + 1.0) / (a + b + 2.0) {
+        return 1.0 - beta_regularized(b, a, 1.0 - x);
+    }
+    const TINY: f64 = 1e-300;
+    let (mut c, mut d) = (1.0, 1.0 - (a + b) * x / (a + 1.0));
+    if d.abs() < TINY {
+        d = TINY;
+    }
+    d = 1.0 / d;
+    let mut f = d;
+    for m in 1..300 {
+        let m = m as f64;
+        for k in 0..2 {
+            let num = if k == 0 {
+                m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m))
+            } else {
+                -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0))
+            };
+            d = 1.0 + num * d;
+            if d.abs() < TINY {
+                d = TINY;
+            }
+            c = 1.0 + num / c;
+            if c.abs() < TINY {
+                c = TINY;
+            }
+            d = 1.0 / d;
+            f *= d * c;
+        }
+        if (d * c - 1.0).abs() < 1e-15 {
+            break;
+        }
+    }
+    front * f / a
+}
+
 /// A proportion x/n with its two-sided 95 % Wilson score interval.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Proportion {
@@ -156,6 +285,36 @@ pub fn convergence(x: &[f64], points: usize) -> Vec<RunningPoint> {
 
 #[cfg(test)]
 mod tests {
+
+    /// Student's t two-sided p-values against the tables (0.05 at the tabulated 0.975
+    /// quantiles of df = 4, 10, 30; the Cauchy case df = 1: P(|T| > 1) = 1/2 exactly).
+    #[test]
+    fn t_p_values_match_the_tables() {
+        for (t, df, p) in [(2.776_445_105, 4.0, 0.05), (2.228_138_852, 10.0, 0.05), (2.042_272_456, 30.0, 0.05)] {
+            let got = student_t_two_sided_p(t, df);
+            assert!((got - p).abs() < 1e-8, "t {t} df {df}: {got}");
+        }
+        assert!((student_t_two_sided_p(1.0, 1.0) - 0.5).abs() < 1e-12);
+        assert!((student_t_two_sided_p(0.0, 7.0) - 1.0).abs() < 1e-12);
+        assert!(student_t_two_sided_p(-3.0, 9.0) == student_t_two_sided_p(3.0, 9.0));
+    }
+
+    /// A paired comparison by hand: a = (3, 5, 4, 6, 7), b = (2, 5, 3, 4, 6): d = (1, 0, 1,
+    /// 2, 1), mean 1, sample variance (0 + 1 + 0 + 1 + 0)/4 = 0.5, se = sqrt(0.5/5) = 0.31623,
+    /// t = 3.1623 on 4 df, two-sided p = 0.03411 (tables), b lower in 4 of 5; a failed
+    /// realisation (NaN) drops its pair.
+    #[test]
+    fn paired_differences_by_hand() {
+        let p = paired(&[3.0, 5.0, 4.0, 6.0, 7.0, f64::NAN], &[2.0, 5.0, 3.0, 4.0, 6.0, 1.0]);
+        assert_eq!((p.n, p.b_lower), (5, 4));
+        assert!((p.mean - 1.0).abs() < 1e-15 && (p.std - 0.5f64.sqrt()).abs() < 1e-15);
+        assert!((p.se - 0.1f64.sqrt()).abs() < 1e-15);
+        assert!((p.t - 10f64.sqrt()).abs() < 1e-12);
+        assert!((p.p_two_sided - 0.034_109).abs() < 2e-6, "{}", p.p_two_sided);
+        let h = 2.776_445_105 * 0.1f64.sqrt();
+        assert!((p.ci95[0] - (1.0 - h)).abs() < 1e-9 && (p.ci95[1] - (1.0 + h)).abs() < 1e-9);
+    }
+
     use super::*;
 
     #[test]

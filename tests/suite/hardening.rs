@@ -836,10 +836,22 @@ fn study_outputs_follow_links_stream_into_fifos_keep_modes_and_refuse_early() {
         v
     };
     let mc = |out: &Path| -> Vec<String> {
-        ["montecarlo", "--realisations", "2", "--length", "50", "--run-in", "10", "--scenario", "P5", "--output", s(out)]
-            .iter()
-            .map(|a| a.to_string())
-            .collect()
+        [
+            "montecarlo",
+            "--realisations",
+            "2",
+            "--length",
+            "50",
+            "--run-in",
+            "10",
+            "--scenario",
+            "P5",
+            "--output",
+            s(out),
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .collect()
     };
     // Two shards of the map, for merge.
     let (s1, s2) = (d.join("s1.csv"), d.join("s2.csv"));

@@ -272,3 +272,49 @@ fn map_plots_and_json_rows_have_the_batch_shape() {
     let svg = read(&d.join("heatmap.svg"));
     assert!(svg.contains("min Γw"), "the optimum is marked");
 }
+
+/// `montecarlo --compare` (issue 21): the paired difference of Γw against a second design
+/// on the same realisations is the realisation-by-realisation difference of the two
+/// designs' own runs (their CSVs), its mean, sd and count of wins recomputed here by hand;
+/// the p-value is that of the paired t statistic; `--shard` with it is refused.
+#[test]
+fn montecarlo_compare_is_the_paired_difference_of_the_two_runs() {
+    let d = tmpdir("mc-compare");
+    let common = ["montecarlo", "--scenario", "P1", "--realisations", "6", "--length", "40", "--run-in", "10"];
+    let run = |damping: &str, out: &Path, extra: &[&str]| -> Output {
+        let mut args: Vec<String> = common.iter().map(|a| a.to_string()).collect();
+        args.extend(["--damping", damping, "--output", &s(out), "--json"].iter().map(|a| a.to_string()));
+        args.extend(extra.iter().map(|a| a.to_string()));
+        ok(&args.iter().map(|a| a.as_str()).collect::<Vec<_>>())
+    };
+    let (a, b) = ("1e5,1e3,1e5", "5e5,2.411e4,4.896e4");
+    let wear = |p: &Path| -> Vec<f64> {
+        let text = read(p);
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let k = head.iter().position(|c| *c == "wear_N").unwrap();
+        lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
+    };
+    run(b, &d.join("b.csv"), &[]);
+    let o = run(a, &d.join("a.csv"), &["--compare", b]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["compare"];
+    let (wa, wb) = (wear(&d.join("a.csv")), wear(&d.join("b.csv")));
+    let diff: Vec<f64> = wa.iter().zip(&wb).map(|(x, y)| x - y).collect();
+    let n = diff.len() as f64;
+    let mean = diff.iter().sum::<f64>() / n;
+    let sd = (diff.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let won = diff.iter().filter(|x| **x > 0.0).count() as u64;
+    eprintln!("{c}");
+    assert_eq!(c["pairs"].as_u64(), Some(6));
+    let got = |k: &str| c["wear_difference"][k].as_f64().unwrap();
+    assert!((got("mean") - mean).abs() <= 1e-12 * mean.abs().max(1e-12), "{} vs {mean}", got("mean"));
+    assert!((got("std") - sd).abs() <= 1e-9 * sd.max(1e-12), "{} vs {sd}", got("std"));
+    assert_eq!(c["compared_lower"].as_u64(), Some(won));
+    let t = mean / (sd / n.sqrt());
+    assert!((c["paired_t"].as_f64().unwrap() - t).abs() <= 1e-9 * t.abs());
+    let p = c["p_two_sided"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&p));
+    let e = refused(&["montecarlo", "--realisations", "4", "--compare", b, "--shard", "1/2"]);
+    assert!(e.contains("--compare") && e.contains("--shard"), "{e}");
+}
