@@ -43,4 +43,13 @@ $B stability --model bogie --geometry profile --json --speeds lin:5:150:146 > st
 $B stability --model bogie --geometry profile --damping $D1 --json --speeds lin:5:150:146 > stability/profile_paper_dstar_P1.json
 $B critical-speed --model bogie --json --output stability/critical_ramp_profile_d0.csv > stability/critical_ramp_profile_d0.json
 $B critical-speed --model bogie --damping $D1 --json --output stability/critical_ramp_profile_paper_dstar_P1.csv > stability/critical_ramp_profile_paper_dstar_P1.json
+# d0's ramps fail at once (a 5 mm shift derails it at 100 and at 60 m/s); the grid method instead.
+$B critical-speed --model bogie --v-max 60 --json --output stability/critical_ramp_profile_d0_from60.csv > stability/critical_ramp_profile_d0_from60.json
+$B critical-speed --model bogie --method grid --v-max 60 --json --output stability/critical_grid_profile_d0.csv > stability/critical_grid_profile_d0.json
+# Per-body numbers of d0 and d* in every scenario (paper geometry).
+for P in P1 P2 P3 P4 P5; do
+  for d in 1e5,1e3,1e5 $(dstar table4_paper $P); do
+    $B simulate --model bogie --scenario $P --damping $d --json
+  done
+done > simulate_d0_dstar.json
 echo done

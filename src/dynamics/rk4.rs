@@ -12,18 +12,17 @@ use super::{Lookup, ModelLanes, Outputs, TrackSample};
 use crate::contact::fastsim::{Grid, Solver};
 use crate::lane::Lane;
 
-/// The track under each lane at a stage: `sample(offset, x, behind)` at
-/// s = V (t + offset) + x − behind (m; `behind` is 0 for the leading wheelset and the
-/// wheelbase for the trailing one). A trait rather than a closure so that the call
+/// The track under wheelset `wheelset` of each lane at a stage: `sample(offset, x,
+/// wheelset)` at s = V (t + offset) + x − b, b = 0 for the leading wheelset and the lane's
+/// wheelbase 2a for the trailing one (m). A trait rather than a closure so that the call
 /// inlines into the caller's instruction-set context (closures cannot be marked
 /// `#[inline(always)]`).
 pub trait TrackSource<L: Lane> {
-    fn sample(&mut self, offset: f64, x: L, behind: f64) -> TrackSample<L>;
+    fn sample(&mut self, offset: f64, x: L, wheelset: usize) -> TrackSample<L>;
 }
 
 /// The vehicle's time derivative at `st` and each wheelset's outputs (the second is
-/// unused in the wheelset model). `offset` is the stage's time offset (s), `wheelbase`
-/// the distance from the leading to the trailing wheelset (m).
+/// unused in the wheelset model). `offset` is the stage's time offset (s).
 ///
 /// Each wheelset's contact is evaluated at one call site, in a loop over the wheelsets,
 /// so that the contact kernel is compiled once per step loop whichever model runs.
@@ -37,7 +36,6 @@ pub fn vehicle_rhs<L: Lane>(
     lookups: &mut [Option<Lookup<'_, L>>; 2],
     track: &mut impl TrackSource<L>,
     offset: f64,
-    wheelbase: f64,
     st: &BogieState<L>,
     solver: impl Solver,
 ) -> (BogieState<L>, [Outputs<L>; 2]) {
@@ -45,7 +43,7 @@ pub fn vehicle_rhs<L: Lane>(
     let mut contacts = [([L::zero(); 5], Outputs::zero()); 2];
     for j in 0..wheelsets {
         let w = &st.wheelsets[j];
-        let tr = track.sample(offset, w.q[0], wheelbase * j as f64);
+        let tr = track.sample(offset, w.q[0], j);
         contacts[j] = contact_sums(m, grid, lookups[j].as_mut(), &tr, w, solver);
     }
     if bogie {
@@ -76,7 +74,6 @@ pub fn rk4_step<L: Lane>(
     lookups: &mut [Option<Lookup<'_, L>>; 2],
     st: &BogieState<L>,
     dt: f64,
-    wheelbase: f64,
     track: &mut impl TrackSource<L>,
     solver: impl Solver,
 ) -> (BogieState<L>, [Outputs<L>; 2], BogieState<L>) {
@@ -89,7 +86,7 @@ pub fn rk4_step<L: Lane>(
     let mut k1 = BogieState::<L>::zero();
     for s in 0..4 {
         let stage = if s == 0 { *st } else { st.axpy_bodies(L::splat(C[s] * dt), &k_prev, bogie) };
-        let (k, out) = vehicle_rhs(m, b, bogie, grid, lookups, track, C[s] * dt, wheelbase, &stage, solver);
+        let (k, out) = vehicle_rhs(m, b, bogie, grid, lookups, track, C[s] * dt, &stage, solver);
         if s == 0 {
             first = Some(out);
             sum = k;

@@ -82,8 +82,6 @@ pub fn run_steps<L: Lane>(
     let mut lookups = [lookup(), if bogie { lookup() } else { None }];
     let m = ModelLanes::<L>::load(&batch.model, pad, base);
     let bl = BogieLanes::from_model(&m);
-    // The wheelbase, uniform over the chunk's lanes in f64 (the track is sampled in f64).
-    let wheelbase = 2.0 * batch.model_field(ModelField::semi_wheelbase, base);
     let ld = |k: usize| L::from_fn(|l| buf.state[k * w + l]);
     let mut st = BogieState::<L>::zero();
     for j in 0..wheelsets {
@@ -135,10 +133,16 @@ pub fn run_steps<L: Lane>(
     // would misplace the track over a run).
     let mut speed = [[0.0f64; 3]; 16];
     let mut tables = [0usize; 16];
+    // How far behind the leading wheelset each wheelset runs, per lane (m, f64: the
+    // trailing one a wheelbase 2a, which may differ between lanes).
+    let mut behind = [[0.0f64; 2]; 16];
     for l in 0..w {
         let f = |k| batch.model_field(k, base + l);
         speed[l] = [f(ModelField::speed), f(ModelField::speed_ramp), f(ModelField::ramp_start)];
         tables[l] = TABLES_PER_TRACK * batch.track[base + l] as usize;
+        if bogie {
+            behind[l][1] = 2.0 * f(ModelField::semi_wheelbase);
+        }
     }
     // A chunk with a speed ramp re-derives its speed-dependent constants every step (a
     // uniform branch; lanes without a ramp keep theirs bit for bit).
@@ -152,9 +156,9 @@ pub fn run_steps<L: Lane>(
             break;
         }
         let t = n as f64 * dt;
-        let mut track = ChunkTrack { batch, tables: &tables, speed: &speed, t };
+        let mut track = ChunkTrack { batch, tables: &tables, speed: &speed, behind: &behind, t };
         let ms = if ramped { m.at_time(t) } else { m };
-        let (next, outs, k1) = rk4_step(&ms, &bl, bogie, grid, &mut lookups, &st, dt, wheelbase, &mut track, solver);
+        let (next, outs, k1) = rk4_step(&ms, &bl, bogie, grid, &mut lookups, &st, dt, &mut track, solver);
         let in_window = L::and(active, L::and(nf.ge(n0), nf.lt(n1)));
         let lead = &st.wheelsets[0];
         if bogie {
@@ -322,32 +326,35 @@ struct ChunkTrack<'a> {
     tables: &'a [usize; 16],
     /// (V0, dV/dt, ramp start) per lane.
     speed: &'a [[f64; 3]; 16],
+    /// Distance of each wheelset behind the leading one, per lane, m.
+    behind: &'a [[f64; 2]; 16],
     t: f64,
 }
 
 impl<L: Lane> TrackSource<L> for ChunkTrack<'_> {
     #[inline(always)]
-    fn sample(&mut self, offset: f64, x: L, behind: f64) -> TrackSample<L> {
-        sample_track(self.batch, self.tables, self.speed, self.t + offset, x, behind)
+    fn sample(&mut self, offset: f64, x: L, wheelset: usize) -> TrackSample<L> {
+        sample_track(self.batch, self.tables, self.speed, self.behind, wheelset, self.t + offset, x)
     }
 }
 
-/// Track under each lane at time t (s = V t + x − behind), gathered lane by lane from the
-/// flat tables.
+/// Track under wheelset `wheelset` of each lane at time t (s = V t + x − its distance
+/// behind the leading one), gathered lane by lane from the flat tables.
 #[inline(always)]
 fn sample_track<L: Lane>(
     batch: &Batch,
     tables: &[usize; 16],
     speed: &[[f64; 3]; 16],
+    behind: &[[f64; 2]; 16],
+    wheelset: usize,
     t: f64,
     x: L,
-    behind: f64,
 ) -> TrackSample<L> {
     let mut buf = [[0.0f64; 6]; 16];
     let (nodes, desc) = (&batch.tables.nodes[..], &batch.tables.tables[..]);
     for (l, b) in buf.iter_mut().enumerate().take(L::WIDTH) {
         let r = tables[l];
-        let s = track_distance(&speed[l], t) + x.extract(l) - behind;
+        let s = track_distance(&speed[l], t) + x.extract(l) - behind[l][wheelset];
         let (zl, dzl) = hermite_sample(nodes, &desc[r], s);
         let (zr, dzr) = hermite_sample(nodes, &desc[r + 1], s);
         let (y, dy) = hermite_sample(nodes, &desc[r + 2], s);

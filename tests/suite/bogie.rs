@@ -173,8 +173,9 @@ fn curving_integration_settles_on_the_newton_equilibrium() {
     }
 }
 
-/// 10 bogie candidates (P1–P5, speeds, dampers, seeds; paper and profile geometries in
-/// two batches): SIMD f64 equals the scalar reference bit for bit under every instruction
+/// 10 bogie candidates (P1–P5, speeds, dampers, seeds, two wheelbases side by side in a
+/// chunk; paper and profile geometries in two batches): SIMD f64 equals the scalar
+/// reference (one lane at a time) bit for bit under every instruction
 /// set, including each body's numbers; the f32 backends within 1e-3 on Γw, Γc and the
 /// leading wheelset's Γw part (Γs within 1e-3 or 1 N).
 #[test]
@@ -183,10 +184,14 @@ fn bogie_backends_agree() {
         let mut p = bogie(geometry);
         p.track.run_in = 20.0;
         p.track.length = 40.0;
-        let p = Arc::new(p);
+        let mut long = p.clone();
+        long.bogie.semi_wheelbase = 1.5;
+        let (p, long) = (Arc::new(p), Arc::new(long));
         let cands: Vec<Candidate> = (0..10usize)
             .map(|k| {
-                let mut c = Candidate::new(p.clone(), ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
+                // Every third candidate a longer wheelbase, in the same chunks as the others.
+                let params = if k % 3 == 2 { long.clone() } else { p.clone() };
+                let mut c = Candidate::new(params, ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
                 c.speed = [20.0, 30.0][k / 5];
                 c.dampers = [1e5 + 4e4 * k as f64, 1e3 * (k as f64 * 7.0 % 5.0), 1e5];
                 c.seed = 1 + k as u64 % 3;
