@@ -425,8 +425,20 @@ where
         })
         .collect();
     if !o.status.is_ok() {
-        // The run failed (a derailment or Nadal's limit): hunting down to that speed.
-        if let Status::Failed { time, .. } = &o.status {
+        // The run failed (a derailment or Nadal's limit): hunting down to that speed. A
+        // failure before the ramp began says only that the critical speed lies below
+        // --v-max: no reading (it used to read --v-max itself).
+        if let Status::Failed { time, reason } = &o.status {
+            if *time <= t_r {
+                return Err(StudyError::Invalid {
+                    flag: "--v-max".into(),
+                    value: spec.v_max.to_string(),
+                    allowed: format!(
+                        "a starting speed the disturbed run survives: at {} m/s it failed after {time:.2} s, before the ramp began ({reason}); the critical speed lies below it: lower --v-max or use --method grid",
+                        spec.v_max
+                    ),
+                });
+            }
             last_exceed = Some(*time);
         }
         if let Some(p) = points.last_mut() {

@@ -106,3 +106,17 @@ fn a_ramp_that_ends_hunting_is_not_extrapolated() {
     let v = r.critical_speed.expect("hunting at 45 m/s");
     assert!(v < 37.0, "reads the ramp's end, 36 m/s: {v} ({:?})", r.ramp_readings);
 }
+
+/// A ramp whose disturbed run fails before the ramp begins (the bogie with d0 on the
+/// profiles derails at once from a 5 mm shift at 60 m/s) has no reading: the command says
+/// so naming --v-max, exit 2, instead of reporting --v-max as the critical speed.
+#[test]
+fn a_ramp_that_fails_before_it_begins_names_v_max() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_bogieopt"))
+        .args(["critical-speed", "--model", "bogie", "--v-max", "60", "--settle", "200", "--json"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--v-max") && e.contains("before the ramp began") && e.contains("derailed"), "{e}");
+}
