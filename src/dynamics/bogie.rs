@@ -65,7 +65,6 @@ pub struct BogieScalars {
 /// [`BogieScalars`] in a lane type, with the reciprocals.
 #[derive(Clone, Copy, Debug)]
 pub struct BogieLanes<L: Lane> {
-    pub raw: BogieScalars,
     pub inv_mass: L,
     pub inv_ixx: L,
     pub inv_iyy: L,
@@ -80,48 +79,12 @@ pub struct BogieLanes<L: Lane> {
     pub yaw_damping: L,
 }
 
-impl BogieScalars {
-    /// The bogie fields of one candidate's model constants.
-    pub fn of(m: &super::ModelScalars) -> Self {
-        BogieScalars {
-            frame_mass: m.frame_mass,
-            frame_ixx: m.frame_ixx,
-            frame_iyy: m.frame_iyy,
-            frame_izz: m.frame_izz,
-            semi_wheelbase: m.semi_wheelbase,
-            kx2s: m.sec_kx2,
-            ky2s: m.sec_ky2,
-            kz2s: m.sec_kz2,
-            cy2s: m.sec_cy2,
-            cz2s: m.sec_cz2,
-            arm2s: m.sec_arm2,
-            yaw_damping: m.yaw_damping,
-        }
-    }
-}
-
 impl<L: Lane> BogieLanes<L> {
-    /// The bogie of each lane from its model constants (the batch kernels' form; `raw`
-    /// is lane 0's).
+    /// The bogie of each lane from its model constants (the batch kernels' form).
     #[inline(always)]
     pub fn from_model(m: &ModelLanes<L>) -> Self {
         let one = L::splat(1.0);
-        let e = |v: L| v.extract(0);
         BogieLanes {
-            raw: BogieScalars {
-                frame_mass: e(m.frame_mass),
-                frame_ixx: e(m.frame_ixx),
-                frame_iyy: e(m.frame_iyy),
-                frame_izz: e(m.frame_izz),
-                semi_wheelbase: e(m.semi_wheelbase),
-                kx2s: e(m.sec_kx2),
-                ky2s: e(m.sec_ky2),
-                kz2s: e(m.sec_kz2),
-                cy2s: e(m.sec_cy2),
-                cz2s: e(m.sec_cz2),
-                arm2s: e(m.sec_arm2),
-                yaw_damping: e(m.yaw_damping),
-            },
             inv_mass: one / m.frame_mass,
             inv_ixx: one / m.frame_ixx,
             inv_iyy: one / m.frame_iyy,
@@ -141,7 +104,6 @@ impl<L: Lane> BogieLanes<L> {
     pub fn splat(b: &BogieScalars) -> Self {
         let one = L::splat(1.0);
         BogieLanes {
-            raw: *b,
             inv_mass: one / L::splat(b.frame_mass),
             inv_ixx: one / L::splat(b.frame_ixx),
             inv_iyy: one / L::splat(b.frame_iyy),

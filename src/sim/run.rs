@@ -524,10 +524,6 @@ pub fn finish(bufs: &RunBuffers, batch: &Batch, i: usize) -> Outcome {
         o.safety = shift[0].0.max(shift[1].0);
         o.instability_rms = shift[0].1.max(shift[1].1);
         o.max_lateral_displacement = lead.y.max.max(trail.y.max);
-        if !ok {
-            o.safety = nan;
-            o.instability_rms = nan;
-        }
         o.bogie = Some(Box::new(BogieOutcome { wheelsets: [lead, trail], frame: body(2) }));
     }
     o

@@ -177,10 +177,8 @@ pub fn setup(
     Ok((model, crate::sim::grid(&params), table))
 }
 
-/// The bogie's constants from the parameters' `[bogie]`.
-pub fn bogie_scalars(p: &Params) -> BogieScalars {
-    crate::sim::setup::bogie_scalars(p)
-}
+/// The bogie's constants from the parameters' `[bogie]` (one mapping, `sim::setup`'s).
+pub use crate::sim::setup::bogie_scalars;
 
 fn wheelset_system<'a>(model: &ModelScalars, site: Site<'a>) -> System<'a> {
     let m = ModelLanes::<f64>::gather(std::slice::from_ref(model));

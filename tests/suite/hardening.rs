@@ -231,7 +231,15 @@ fn output_follows_symlinks_and_streams_into_fifos() {
             .map(|a| a.to_string())
             .collect()
     };
-    // A symbolic link: the target is replaced, the link stays a link.
+    let written = through_link_and_fifo(&d, &args);
+    assert!(written.starts_with("scenario,cx,cy,cz,speed,seed,wear_N"), "{written}");
+}
+
+/// Runs `args(path)` with `path` a symbolic link (the target is replaced, the link stays a
+/// link, no temporary is left) and then a fifo (streamed into, still a fifo afterwards,
+/// carrying the same bytes); returns the bytes written.
+fn through_link_and_fifo(d: &Path, args: &dyn Fn(&Path) -> Vec<String>) -> String {
+    use std::os::unix::fs::FileTypeExt;
     let target = d.join("target.csv");
     std::fs::write(&target, "old\n").unwrap();
     let link = d.join("link.csv");
@@ -240,19 +248,16 @@ fn output_follows_symlinks_and_streams_into_fifos() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
     let written = std::fs::read_to_string(&target).unwrap();
-    assert!(written.starts_with("scenario,cx,cy,cz,speed,seed,wear_N"), "{written}");
-    assert!(temporaries(&d).is_empty(), "{:?}", temporaries(&d));
-    // A fifo: written into, streaming, and still a fifo afterwards.
+    assert!(temporaries(d).is_empty(), "{:?}", temporaries(d));
     let fifo = d.join("pipe");
     assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
     let f2 = fifo.clone();
     let reader = std::thread::spawn(move || std::fs::read_to_string(&f2).unwrap());
     let o = run(&strs(&args(&fifo)));
     assert!(o.status.success(), "{}", stderr(&o));
-    let got = reader.join().unwrap();
-    assert_eq!(got, written, "the fifo carried the same CSV");
-    use std::os::unix::fs::FileTypeExt;
+    assert_eq!(reader.join().unwrap(), written, "the fifo carried the same bytes");
     assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "still a fifo");
+    written
 }
 
 // ---- 4: every size that drives memory or steps is bounded ----
@@ -874,24 +879,8 @@ fn study_outputs_follow_links_stream_into_fifos_keep_modes_and_refuse_early() {
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let reference = std::fs::read_to_string(&plain).unwrap();
         assert!(reference.lines().count() >= 3, "{name}: {reference}");
-        // A symbolic link: the target is replaced, the link stays a link.
-        let target = sub.join("target.csv");
-        std::fs::write(&target, "old\n").unwrap();
-        let link = sub.join("link.csv");
-        std::os::unix::fs::symlink("target.csv", &link).unwrap();
-        let o = run(&strs(&args(&link)));
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
-        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "{name}: the link stays a link");
-        assert_eq!(std::fs::read_to_string(&target).unwrap(), reference, "{name}: through the link");
-        // A fifo: streamed into, the same bytes, still a fifo.
-        let fifo = sub.join("pipe");
-        assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
-        let f2 = fifo.clone();
-        let reader = std::thread::spawn(move || std::fs::read_to_string(&f2).unwrap());
-        let o = run(&strs(&args(&fifo)));
-        assert!(o.status.success(), "{name}: {}", stderr(&o));
-        assert_eq!(reader.join().unwrap(), reference, "{name}: through the fifo");
-        assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "{name}: still a fifo");
+        // A symbolic link and a fifo: the same bytes as the regular file.
+        assert_eq!(through_link_and_fifo(&sub, &**args), reference, "{name}: through the link and the fifo");
         // /dev/null stays a character device.
         let o = run(&strs(&args(Path::new("/dev/null"))));
         assert!(o.status.success(), "{name}: {}", stderr(&o));
