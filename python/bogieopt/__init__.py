@@ -59,6 +59,7 @@ BATCH_OUTPUTS = (
     "instability_limit",
     "max_y_over_q",
     "nadal_limit",
+    "wear_flange",
 )
 
 Config = Union[None, str, os.PathLike, Mapping[str, Any]]

@@ -184,6 +184,7 @@ fn evaluate<'py>(
     d.set_item("instability_limit", f64_array(py, &outs, |o| 0.5 * o.safety_limit))?;
     d.set_item("max_y_over_q", f64_array(py, &outs, |o| o.max_y_over_q))?;
     d.set_item("nadal_limit", f64_array(py, &outs, |o| o.nadal_limit.unwrap_or(f64::NAN)))?;
+    d.set_item("wear_flange", f64_array(py, &outs, |o| o.wear_flange))?;
     d.set_item("backend", evaluator.describe())?;
     Ok(d)
 }

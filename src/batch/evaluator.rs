@@ -236,10 +236,18 @@ impl Evaluator {
             c.validate()?;
         }
         #[cfg(feature = "gpu")]
-        if matches!(self.engine, Engine::Gpu(_)) && cands[0].params.vehicle.model == crate::params::Model::Bogie {
-            return Err(SimError::GpuSetup(
-                "--model bogie runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels are the wheelset model's (issue 19)".into(),
-            ));
+        if matches!(self.engine, Engine::Gpu(_)) {
+            if cands[0].params.vehicle.model == crate::params::Model::Bogie {
+                return Err(SimError::GpuSetup(
+                    "--model bogie runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels are the wheelset model's (issue 19)".into(),
+                ));
+            }
+            if let Some(c) = cands.iter().find(|c| crate::sim::setup::flange_friction(&c.params) > 0.0) {
+                return Err(SimError::GpuSetup(format!(
+                    "flange.mu = {} (flange friction) runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have a frictionless flange; allowed on the GPU: flange.mu = 0",
+                    crate::sim::setup::flange_friction(&c.params)
+                )));
+            }
         }
         let total: u64 = cands.iter().map(|c| c.steps()).sum();
         let mut done = 0u64;

@@ -218,6 +218,7 @@ pub fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> S
             o.instability_rms.to_string(),
             o.max_y_over_q.to_string(),
             o.nadal_limit.unwrap_or(f64::NAN).to_string(),
+            o.wear_flange.to_string(),
         ];
         w.write_record(r.iter().map(|f| f.as_str()).chain(res.iter().map(|f| f.as_str()))).expect("in-memory CSV");
     }
@@ -237,7 +238,7 @@ pub fn results_json(cols: &[String], rows: &[Vec<String>], outs: &[Outcome], bac
                 "max_lateral_displacement": o.max_lateral_displacement,
                 "flange_contact_fraction": o.flange_contact_fraction, "peak_flange_force": o.peak_flange_force,
                 "instability_rms": f(o.instability_rms), "instability_limit": 0.5 * o.safety_limit,
-                "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit});
+                "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit, "wear_flange": f(o.wear_flange)});
             if o.bogie.is_some() {
                 super::run_options::add_bodies_json(&mut v, o);
             }

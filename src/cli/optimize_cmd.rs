@@ -44,9 +44,10 @@ pub struct OptimizeArgs {
     pub vmin: f64,
     /// Stability margin of the speed search: a design counts at speed V only if it is
     /// stable at this multiple of V (EN 14363 checks 1.1 × the admissible speed): a 5 mm
-    /// lateral disturbance on ideal tangent track, 500 m settling, max |y| over the next
-    /// 100 m at most 0.5 mm (`critical-speed --method grid`'s test). 0: no check (the
-    /// paper's procedure).
+    /// lateral disturbance on ideal tangent track, 500 m settling, and over the next 100 m
+    /// the wheelset no longer reaches the flange (max |y| at most the flange clearance:
+    /// `critical-speed --method grid --threshold` at flange.gap, or the profile pair's first
+    /// flange contact). 0: no check (the paper's procedure).
     #[arg(long, value_name = "FACTOR", default_value_t = 1.1, value_parser = parse_non_negative, allow_hyphen_values = true)]
     pub stability_margin: f64,
     /// Speed search: step (the paper's loop) or bisect (faster; 0.5 m/s tolerance).

@@ -111,6 +111,9 @@ pub fn outcome_json(c: &Candidate, o: &Outcome, wall: f64) -> serde_json::Value 
         "speed_ramp": p.integration.speed_ramp,
         "units": {"wear": "N", "comfort": "m/s^2", "safety": "N", "instability_rms": "N", "max_y_over_q": "-", "max_lateral_displacement": "m", "speed": "m/s", "speed_ramp": "m/s^2", "damping": "N s/m", "dt": "s", "y": "m", "yaw": "rad"},
     });
+    v["wear_flange"] = finite_or_null(o.wear_flange);
+    v["units"]["wear_flange"] = json!("N");
+    v["flange_mu"] = json!(crate::sim::setup::flange_friction(p));
     super::run_options::add_bodies_json(&mut v, o);
     v
 }
@@ -139,6 +142,9 @@ fn print_table(c: &Candidate, o: &Outcome, wall: f64) {
     );
     crate::outln!("  status                  {}", o.status.label());
     crate::outln!("  wear     Γw             {:.4} N", o.wear);
+    if o.wear_flange > 0.0 {
+        crate::outln!("           flange's part  {:.4} N   (rms of the flange's creep work alone)", o.wear_flange);
+    }
     crate::outln!("  comfort  Γc             {:.4} m/s²", o.comfort);
     crate::outln!("  safety   Γs             {:.1} N   (limit {:.1} N)", o.safety, o.safety_limit);
     crate::outln!(
@@ -164,8 +170,9 @@ fn print_table(c: &Candidate, o: &Outcome, wall: f64) {
             );
             if let (Some(w), Some(share), Some(sf)) = (body.wear, body.wear_share, body.safety) {
                 crate::outln!(
-                    "                          Γw {w:.4} N ({:.1} % of the bogie's), Γs {sf:.1} N",
-                    share * 100.0
+                    "                          Γw {w:.4} N ({:.1} % of the bogie's; flange's part {:.4} N), Γs {sf:.1} N",
+                    share * 100.0,
+                    body.wear_flange.unwrap_or(0.0)
                 );
             }
         }

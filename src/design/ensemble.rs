@@ -188,7 +188,7 @@ impl<'a> Ensemble<'a> {
     fn over_realisations(&self, runs: &[Outcome]) -> Outcome {
         let stat = self.robust.map_or(RobustStat::Mean, |r| r.stat);
         let of = |f: fn(&Outcome) -> f64| stat.of(&runs.iter().map(f).collect::<Vec<_>>());
-        aggregate(runs, of(|o| o.wear), of(|o| o.comfort), of(|o| o.safety))
+        aggregate(runs, [of(|o| o.wear), of(|o| o.wear_flange)], of(|o| o.comfort), of(|o| o.safety))
     }
 
     /// One outcome from the leg outcomes of one design: weighted wear, worst comfort and
@@ -198,7 +198,9 @@ impl<'a> Ensemble<'a> {
             return legs[0].clone();
         }
         let wsum: f64 = self.legs.iter().map(|l| l.leg.weight).sum();
-        let wear = legs.iter().zip(&self.legs).map(|(o, l)| l.leg.weight * o.wear).sum::<f64>() / wsum;
+        let weighted =
+            |f: fn(&Outcome) -> f64| legs.iter().zip(&self.legs).map(|(o, l)| l.leg.weight * f(o)).sum::<f64>() / wsum;
+        let wear = [weighted(|o| o.wear), weighted(|o| o.wear_flange)];
         aggregate(legs, wear, max_of(legs, |o| o.comfort), max_of(legs, |o| o.safety))
     }
 }
@@ -207,14 +209,16 @@ fn max_of(parts: &[Outcome], f: fn(&Outcome) -> f64) -> f64 {
     parts.iter().map(f).fold(f64::MIN, f64::max)
 }
 
-/// The outcome of a group of runs with the given objectives: the first failed run if any
-/// failed, else the objectives with the worst diagnostics of the group and its total steps.
-fn aggregate(parts: &[Outcome], wear: f64, comfort: f64, safety: f64) -> Outcome {
+/// The outcome of a group of runs with the given objectives (`wear`: Γw and its flange
+/// part, by the same statistic): the first failed run if any failed, else the objectives
+/// with the worst diagnostics of the group and its total steps.
+fn aggregate(parts: &[Outcome], wear: [f64; 2], comfort: f64, safety: f64) -> Outcome {
     if let Some(bad) = parts.iter().find(|o| !o.status.is_ok()) {
         return bad.clone();
     }
     Outcome {
-        wear,
+        wear: wear[0],
+        wear_flange: wear[1],
         comfort,
         safety,
         safety_limit: parts[0].safety_limit,

@@ -384,7 +384,7 @@ fn mark_stability(
     speed: f64,
     eval: &mut dyn EvaluateCandidates,
 ) -> anyhow::Result<()> {
-    let probe = crate::sim::setup::StabilityProbe::default();
+    let probe = crate::sim::setup::StabilityProbe::to_the_flange(&base.params)?;
     let judged: Vec<usize> = (0..front.len()).filter(|&i| front[i].feasible).collect();
     if judged.is_empty() {
         return Ok(());

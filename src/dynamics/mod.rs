@@ -11,7 +11,8 @@ pub mod steady;
 pub use model::{ModelLanes, ModelScalars};
 pub use profile::{Lookup, ProfileTable};
 pub use rhs::{
-    contact_sums, ground_suspension, rhs, rhs_f32, rhs_f64, rhs_f64_linear, wheelset_motion, Outputs, TrackSample,
+    contact_sums, flange_friction, ground_suspension, rhs, rhs_f32, rhs_f64, rhs_f64_linear, wheelset_motion,
+    FlangeFriction, Outputs, TrackSample,
 };
 pub use rk4::{rk4_step, vehicle_rhs, TrackSource};
 

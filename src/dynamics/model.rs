@@ -119,6 +119,11 @@ model_fields!(
     flange_k,
     flange_c,
     derail_overlap,
+    /// Flange friction coefficient μ_f (0: a frictionless flange, the paper geometry's
+    /// default in the wheelset model) and the flange contact's rolling radius above the
+    /// tread's, Δr_f (m): the paper and conicity geometries (docs/model.md §4.5).
+    flange_mu,
+    flange_dr,
     /// Speed ramp (issue 10, GENSYS-style critical speed): dV/dt (m/s², 0 for a constant
     /// speed) from time `ramp_start` (s) on: V(t) = V0 + a max(0, t − t_r).
     speed_ramp,

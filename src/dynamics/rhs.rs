@@ -30,8 +30,11 @@ pub struct Outputs<L: Lane> {
     pub normal: [L; 2],
     /// Creep forces on each wheel, contact frame.
     pub creep: [CreepForces<L>; 2],
-    /// Wear number T_γ per wheel, N.
+    /// Wear number T_γ per wheel, N (tread and flange).
     pub wear: [L; 2],
+    /// The flange's part of `wear`, N (flange friction in the paper and conicity
+    /// geometries, the flange contact's creep work in the profile geometry).
+    pub flange_wear: [L; 2],
     /// Flange overlap beyond the gap (m, > 0 in contact) and flange force on the wheelset (N).
     pub flange_overlap: [L; 2],
     pub flange_force: [L; 2],
@@ -57,6 +60,7 @@ impl<L: Lane> Outputs<L> {
             normal: [zero; 2],
             creep: [CreepForces { fx: zero, fy: zero, mz: zero }; 2],
             wear: [zero; 2],
+            flange_wear: [zero; 2],
             flange_overlap: [zero; 2],
             flange_force: [zero; 2],
             sum_y: zero,
@@ -307,7 +311,8 @@ fn profile_wheels<L: Lane>(
             fz_wheel += fz_t;
             sums[3] += arm * fz_t + r * fy_t;
             sums[4] += -arm * c.fx + cos * c.mz;
-            wear += wear_number(&c, p.xi, p.eta, p.spin);
+            let work = wear_number(&c, p.xi, p.eta, p.spin);
+            wear += work;
             normal_sum += p.normal;
             if region == 0 {
                 out.xi[i] = p.xi;
@@ -316,6 +321,7 @@ fn profile_wheels<L: Lane>(
                 out.creep[i] = c;
             } else {
                 out.flange_force[i] = fy_t;
+                out.flange_wear[i] = work;
             }
         }
         out.normal[i] = normal_sum;
@@ -405,23 +411,76 @@ fn paper_wheels<L: Lane>(
         let overlap = s * rel_y - m.flange_gap;
         let overlap_rate = s * rel_vy;
         let push = (m.flange_k * overlap + m.flange_c * overlap_rate).max(zero);
-        let flange = L::select(overlap.gt(zero), -s * push, zero);
+        let touching = overlap.gt(zero);
+        let flange = L::select(touching, -s * push, zero);
         let fy_wheel = fy_t + flange;
-        sums[0] += f.fx;
+        let mut wear = wear_number(&f, xi, eta, spin);
+        let (mut fx_wheel, mut fz_wheel) = (f.fx, fz_t);
+        let mut mx = sa0 * fz_t + m.r0 * fy_wheel;
+        // Flange friction (a uniform branch: only where some lane has it and touches; a
+        // batch without it computes what it did before, bit for bit).
+        let rubbing = L::and(touching, m.flange_mu.gt(zero));
+        if L::any(rubbing) {
+            let zeta = (vz + sa0 * vphi - v * tr.dz[i]) * m.inv_speed;
+            let ff = flange_friction(m, L::select(rubbing, push, zero), xi - m.flange_dr * m.inv_r0, zeta);
+            fx_wheel += ff.fx;
+            fz_wheel += ff.fz;
+            mx += sa0 * ff.fz;
+            wear += ff.wear;
+            out.flange_wear[i] = ff.wear;
+        }
+        sums[0] += fx_wheel;
         sums[1] += fy_wheel;
-        sums[2] += fz_t;
-        sums[3] += sa0 * fz_t + m.r0 * fy_wheel;
-        sums[4] += -sa0 * f.fx + m.cos_d0 * f.mz;
+        sums[2] += fz_wheel;
+        sums[3] += mx;
+        sums[4] += -sa0 * fx_wheel + m.cos_d0 * f.mz;
         out.xi[i] = xi;
         out.eta[i] = eta;
         out.spin[i] = spin;
         out.normal[i] = normal;
-        out.wear[i] = wear_number(&f, xi, eta, spin);
+        out.wear[i] = wear;
         out.creep[i] = f;
         out.flange_overlap[i] = overlap;
         out.flange_force[i] = flange;
-        out.yq[i] = y_over_q(m, s, fy_wheel, fz_t);
+        out.yq[i] = y_over_q(m, s, fy_wheel, fz_wheel);
     }
+}
+
+/// Friction at the flange of the paper and conicity geometries: the force on the wheel
+/// (longitudinal `fx`, vertical `fz`, track frame) and its creep work `wear` (N).
+pub struct FlangeFriction<L: Lane> {
+    pub fx: L,
+    pub fz: L,
+    pub wear: L,
+}
+
+/// Friction of a flange pressed against the rail with the force `push` (N, ≥ 0; the
+/// paper geometry's flange is a vertical face, so its contact plane is x–z), sliding with
+/// the longitudinal creepage `xi` (the flange contact point's, at the radius r0 + Δr_f)
+/// and the vertical one `zeta` (docs/model.md §4.5). Kalker's linear creep coefficients
+/// G a b c11 and G a b c22 of the tread's Hertz ellipse scaled to the flange load, and
+/// the saturation of Vermeulen & Johnson (1964): |F| = μ_f P (u − u²/3 + u³/27) for
+/// u = |F_lin|/(μ_f P) < 3, μ_f P beyond. No spin. The work is `|fx ξ + fz ζ|`, paper
+/// Eq. 7's form.
+#[inline(always)]
+pub fn flange_friction<L: Lane>(m: &ModelLanes<L>, push: L, xi: L, zeta: L) -> FlangeFriction<L> {
+    let zero = L::zero();
+    let cap = m.flange_mu * push;
+    let scale = (push * m.inv_n_ref).max(L::splat(HERTZ_FLOOR)).cbrt();
+    // (8/3) a b: with the FASTSIM flexibility L1 = a l1_per_a = 8a/(3 G c11),
+    // G a b c11 = (8/3) a b / l1_per_a (likewise c22).
+    let ab = L::splat(8.0 / 3.0) * m.a_ref * m.b_ref * scale * scale;
+    let lin_x = ab / m.l1_per_a * xi;
+    let lin_z = ab / m.l2_per_a * zeta;
+    let lin = (lin_x * lin_x + lin_z * lin_z).sqrt();
+    let u = lin / cap.max(L::splat(1e-30));
+    let three = L::splat(3.0);
+    let third = L::splat(1.0 / 3.0);
+    let ratio = L::select(u.lt(three), L::splat(1.0) - u * third + u * u * L::splat(1.0 / 27.0), L::splat(1.0) / u);
+    let on = cap.gt(zero);
+    let fx = L::select(on, -(ratio * lin_x), zero);
+    let fz = L::select(on, -(ratio * lin_z), zero);
+    FlangeFriction { fx, fz, wear: (fx * xi + fz * zeta).abs() }
 }
 
 /// [`rhs`] at lane width 1 in f64 (the reference) with the outlined FASTSIM: the library's

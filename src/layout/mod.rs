@@ -279,11 +279,17 @@ pub mod state {
     pub const BODY_YAW_C: usize = 3;
     pub const BODY_MAX_Y: usize = 4;
     pub const BODY_MAX_YAW: usize = 5;
+    /// The flange's part of the wear sums (`Outputs::flange_wear`), Kahan sums of
+    /// ½ Σ T_f² over the window: the leading (or only) wheelset's and the trailing one's.
+    pub const FLANGE_WEAR_SQ: usize = 64;
+    pub const FLANGE_WEAR_C: usize = 65;
+    pub const FLANGE_WEAR_SQ_TRAIL: usize = 66;
+    pub const FLANGE_WEAR_C_TRAIL: usize = 67;
     /// Number of state fields.
-    pub const FIELDS: usize = 64;
+    pub const FIELDS: usize = 68;
     /// The fields by group (WGSL name `S_<GROUP>`, first index, count): what the shaders'
     /// state rows are generated from (`super::wgsl_constants`), in index order.
-    pub const ROWS: [(&str, usize, usize); 22] = [
+    pub const ROWS: [(&str, usize, usize); 26] = [
         ("Q", Q, 5),
         ("V", V, 5),
         ("WEAR_SQ", WEAR_SQ, 1),
@@ -305,6 +311,10 @@ pub mod state {
         ("YQ_F_TRAIL", YQ_F_TRAIL, 2),
         ("SY_BLOCK_TRAIL", SY_BLOCK_TRAIL, 1),
         ("BODY", BODY, 18),
+        ("FLANGE_WEAR_SQ", FLANGE_WEAR_SQ, 1),
+        ("FLANGE_WEAR_C", FLANGE_WEAR_C, 1),
+        ("FLANGE_WEAR_SQ_TRAIL", FLANGE_WEAR_SQ_TRAIL, 1),
+        ("FLANGE_WEAR_C_TRAIL", FLANGE_WEAR_C_TRAIL, 1),
         // Not a field of the CPU state: the device keeps the failing value in the row after
         // the last field (the CPU keeps it in `RunBuffers::fail_value`).
         ("FAIL_VALUE", FIELDS, 1),
@@ -375,6 +385,10 @@ pub mod state {
         "body_frame_yaw_c",
         "body_frame_max_y",
         "body_frame_max_yaw",
+        "flange_wear_sq",
+        "flange_wear_c",
+        "flange_wear_sq_trail",
+        "flange_wear_c_trail",
     ];
 }
 

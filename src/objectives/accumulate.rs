@@ -19,12 +19,25 @@ pub struct Accumulators<L: Lane> {
     pub max_abs_y: L,
     pub flange_steps: L,
     pub peak_flange: L,
+    /// Σ ½ (T_fL² + T_fR²), the flange's part of the wear (Kahan-compensated).
+    pub flange_wear_sq: L,
+    pub flange_wear_c: L,
 }
 
 impl<L: Lane> Accumulators<L> {
     pub fn new() -> Self {
         let z = L::zero();
-        Accumulators { wear_sq: z, accel_sq: z, wear_c: z, accel_c: z, max_abs_y: z, flange_steps: z, peak_flange: z }
+        Accumulators {
+            wear_sq: z,
+            accel_sq: z,
+            wear_c: z,
+            accel_c: z,
+            max_abs_y: z,
+            flange_steps: z,
+            peak_flange: z,
+            flange_wear_sq: z,
+            flange_wear_c: z,
+        }
     }
 
     /// Adds one step's outputs of the wheelset model for the lanes in `in_window`.
@@ -55,6 +68,8 @@ impl<L: Lane> Accumulators<L> {
         }
         self.flange_steps += L::select(L::and(in_window, touching), L::splat(1.0), z);
         self.peak_flange = L::select(in_window, self.peak_flange.max(f), self.peak_flange);
+        let fw = flange_wear_sq(&outs[0]);
+        kahan_add(&mut self.flange_wear_sq, &mut self.flange_wear_c, L::select(in_window, fw, z));
     }
 }
 
@@ -62,6 +77,12 @@ impl<L: Lane> Default for Accumulators<L> {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// ½ (T_fL² + T_fR²) of one wheelset's outputs: the flange's part of its wear integrand.
+#[inline(always)]
+pub fn flange_wear_sq<L: Lane>(o: &Outputs<L>) -> L {
+    L::splat(0.5) * (o.flange_wear[0] * o.flange_wear[0] + o.flange_wear[1] * o.flange_wear[1])
 }
 
 /// Kahan summation `s += x` with compensation `c` (no FMA, so every backend rounds alike).

@@ -111,6 +111,9 @@ pub struct Bogie {
     pub secondary_arm: f64,
     /// Yaw damping of the frame against the carbody, N m s/rad (0: no yaw damper).
     pub yaw_damping: f64,
+    /// Flange friction coefficient of the bogie's wheels in the paper and conicity
+    /// geometries (the wheelset model's is `flange.mu`).
+    pub flange_mu: f64,
 }
 
 impl Default for Bogie {
@@ -318,6 +321,12 @@ pub struct Flange {
     pub stiffness: f64,
     pub damping: f64,
     pub derail_overlap: f64,
+    /// Flange friction coefficient in the wheelset model (paper and conicity geometries;
+    /// 0: the paper's frictionless flange). The bogie's is `bogie.flange_mu`.
+    pub mu: f64,
+    /// Rolling radius of the flange contact above the tread's nominal one, m: the flange
+    /// point slides back by V Δr_f / r0.
+    pub radius_offset: f64,
 }
 
 /// Vertical irregularity level as written in TOML: a name or a number A (rad m).

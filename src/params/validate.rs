@@ -70,6 +70,7 @@ impl Params {
             non_negative(f, v)?;
         }
         positive("bogie.secondary_arm", b.secondary_arm)?;
+        check("bogie.flange_mu", b.flange_mu, 0.0, true, 1.0, true)?;
         let d = &self.dampers;
         non_negative("dampers.lower", d.lower)?;
         check("dampers.upper", d.upper, d.lower, false, f64::INFINITY, false)?;
@@ -106,6 +107,8 @@ impl Params {
         non_negative("flange.stiffness", fl.stiffness)?;
         non_negative("flange.damping", fl.damping)?;
         positive("flange.derail_overlap", fl.derail_overlap)?;
+        check("flange.mu", fl.mu, 0.0, true, 1.0, true)?;
+        check("flange.radius_offset", fl.radius_offset, 0.0, true, 0.05, true)?;
         let t = &self.track;
         non_negative("track.run_in", t.run_in)?;
         positive("track.length", t.length)?;

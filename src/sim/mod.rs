@@ -34,8 +34,11 @@ impl Status {
 /// The objective vector of one candidate and the facts an engineer checks beside it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Outcome {
-    /// Γw, N (paper Eq. 6).
+    /// Γw, N (paper Eq. 6), tread and flange.
     pub wear: f64,
+    /// The flange's part of Γw: Eq. 6's rms taken over the flange's creep work alone (N; 0
+    /// with a frictionless flange). Not additive: Γw ≤ its tread part + this.
+    pub wear_flange: f64,
     /// Γc, m/s² (paper Eq. 4).
     pub comfort: f64,
     /// Γs, N (20 Hz, 0.5 m, 2 m mean, 0.15/99.85 percentiles).
@@ -83,6 +86,10 @@ pub struct BodyOutcome {
     pub wear: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wear_share: Option<f64>,
+    /// The flange's part of `wear`: the rms over the window and the wheels of the flange's
+    /// creep work alone, N.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wear_flange: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub safety: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]

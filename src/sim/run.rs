@@ -21,7 +21,7 @@ use crate::lane::Lane;
 use crate::layout::{
     hermite_sample, state as sf, Batch, ChunkBuffers, FailCode, RunBuffers, BODY_CODE, TABLES_PER_TRACK,
 };
-use crate::objectives::accumulate::kahan_add;
+use crate::objectives::accumulate::{flange_wear_sq, kahan_add};
 use crate::objectives::signal::{instability_rms, safety_objective};
 use crate::objectives::Accumulators;
 
@@ -104,6 +104,8 @@ pub fn run_steps<L: Lane>(
     acc.max_abs_y = ld(sf::MAX_ABS_Y);
     acc.flange_steps = ld(sf::FLANGE_STEPS);
     acc.peak_flange = ld(sf::PEAK_FLANGE);
+    acc.flange_wear_sq = ld(sf::FLANGE_WEAR_SQ);
+    acc.flange_wear_c = ld(sf::FLANGE_WEAR_C);
     let mut max_yq = ld(sf::MAX_YQ);
     let zero = L::zero();
     let mut yq_f = [[zero; 2]; 2];
@@ -114,9 +116,11 @@ pub fn run_steps<L: Lane>(
     }
     // The bogie's own sums: the trailing wheelset's wear, and each body's y and ψ.
     let mut wear_trail = [zero; 2];
+    let mut flange_wear_trail = [zero; 2];
     let mut bodies = [[zero; 6]; 3];
     if bogie {
         wear_trail = [ld(sf::WEAR_SQ_TRAIL), ld(sf::WEAR_C_TRAIL)];
+        flange_wear_trail = [ld(sf::FLANGE_WEAR_SQ_TRAIL), ld(sf::FLANGE_WEAR_C_TRAIL)];
         for (b, body) in bodies.iter_mut().enumerate() {
             for (k, v) in body.iter_mut().enumerate() {
                 *v = ld(sf::BODY + 6 * b + k);
@@ -167,6 +171,8 @@ pub fn run_steps<L: Lane>(
             acc.add_terms(in_window, wear(&outs[0]), frame_box_accel_sq(&ms, &bl, &k1), &outs, lead.q[Y]);
             let [ws, wc] = &mut wear_trail;
             kahan_add(ws, wc, L::select(in_window, wear(&outs[1]), zero));
+            let [fs, fc] = &mut flange_wear_trail;
+            kahan_add(fs, fc, L::select(in_window, flange_wear_sq(&outs[1]), zero));
             let trail = &st.wheelsets[1];
             let pose =
                 [(lead.q[Y], lead.q[PSI]), (trail.q[Y], trail.q[PSI]), (st.frame_q[FRAME_Y], st.frame_q[FRAME_YAW])];
@@ -271,6 +277,8 @@ pub fn run_steps<L: Lane>(
     store(sf::MAX_ABS_Y, acc.max_abs_y);
     store(sf::FLANGE_STEPS, acc.flange_steps);
     store(sf::PEAK_FLANGE, acc.peak_flange);
+    store(sf::FLANGE_WEAR_SQ, acc.flange_wear_sq);
+    store(sf::FLANGE_WEAR_C, acc.flange_wear_c);
     store(sf::MAX_YQ, max_yq);
     if bogie {
         for c in 0..5 {
@@ -279,6 +287,8 @@ pub fn run_steps<L: Lane>(
         }
         store(sf::WEAR_SQ_TRAIL, wear_trail[0]);
         store(sf::WEAR_C_TRAIL, wear_trail[1]);
+        store(sf::FLANGE_WEAR_SQ_TRAIL, flange_wear_trail[0]);
+        store(sf::FLANGE_WEAR_C_TRAIL, flange_wear_trail[1]);
         for (b, body) in bodies.iter().enumerate() {
             for (k, v) in body.iter().enumerate() {
                 store(sf::BODY + 6 * b + k, *v);
@@ -438,6 +448,7 @@ fn extract_outputs<L: Lane>(o: &Outputs<L>, l: usize) -> Outputs<f64> {
         normal: e2(o.normal),
         creep: [cf(&o.creep[0]), cf(&o.creep[1])],
         wear: e2(o.wear),
+        flange_wear: e2(o.flange_wear),
         flange_overlap: e2(o.flange_overlap),
         flange_force: e2(o.flange_force),
         sum_y: o.sum_y.extract(l),
@@ -491,6 +502,7 @@ pub fn finish(bufs: &RunBuffers, batch: &Batch, i: usize) -> Outcome {
     let rms = |k: usize| if ok { (bufs.get(k, i) / nwin).sqrt() } else { nan };
     let mut o = Outcome {
         wear: rms(sf::WEAR_SQ),
+        wear_flange: rms(sf::FLANGE_WEAR_SQ),
         comfort: rms(sf::ACCEL_SQ),
         safety: shift[0].0,
         safety_limit: batch.safety_limit[i],
@@ -506,6 +518,7 @@ pub fn finish(bufs: &RunBuffers, batch: &Batch, i: usize) -> Outcome {
     };
     if batch.bogie {
         let wear = [o.wear, rms(sf::WEAR_SQ_TRAIL)];
+        let flange = [o.wear_flange, rms(sf::FLANGE_WEAR_SQ_TRAIL)];
         let total = wear[0] + wear[1];
         let body = |b: usize| {
             let f = |k: usize| bufs.get(sf::BODY + 6 * b + k, i);
@@ -515,12 +528,14 @@ pub fn finish(bufs: &RunBuffers, batch: &Batch, i: usize) -> Outcome {
                 yaw: Motion { mean: mean(sf::BODY_YAW_SUM), max: f(sf::BODY_MAX_YAW) },
                 wear: wear.get(b).copied(),
                 wear_share: wear.get(b).map(|w| w / total),
+                wear_flange: flange.get(b).copied(),
                 safety: shift.get(b).map(|s| s.0),
                 instability_rms: shift.get(b).map(|s| s.1),
             }
         };
         let (lead, trail) = (body(0), body(1));
         o.wear = total;
+        o.wear_flange = flange[0] + flange[1];
         o.safety = shift[0].0.max(shift[1].0);
         o.instability_rms = shift[0].1.max(shift[1].1);
         o.max_lateral_displacement = lead.y.max.max(trail.y.max);

@@ -172,6 +172,16 @@ impl StabilityProbe {
         Candidate { params: Arc::new(self.params(&c.params)), scenario, speed, ..c.clone() }
     }
 
+    /// The speed search's probe (`optimize --stability-margin`): hunting is a motion that
+    /// still reaches the flange after settling, i.e. a threshold at the flange clearance
+    /// of `p`'s geometry (the paper and conicity geometries' `flange.gap`, the profile
+    /// pair's first flange-contact shift). A smaller motion that persists, like the
+    /// profile geometry's residual cycle below its critical speed (docs/model.md §9),
+    /// is not hunting (the 0.5 mm of `critical-speed`'s grid sits inside that cycle).
+    pub fn to_the_flange(p: &Params) -> Result<StabilityProbe, SimError> {
+        Ok(StabilityProbe { threshold: flange_clearance(p)?, ..StabilityProbe::default() })
+    }
+
     /// Whether outcome `o` of a probe run is stable.
     pub fn stable(&self, o: &crate::sim::Outcome) -> bool {
         o.status.is_ok() && o.max_lateral_displacement <= self.threshold
@@ -261,6 +271,13 @@ fn centre_contact(p: &Params) -> Result<CentreContact, SimError> {
         derail_overlap: p.flange.derail_overlap,
         nadal_limit: NO_NADAL_LIMIT,
     })
+}
+
+/// The lateral shift of the wheelset relative to the track at which its flange first
+/// touches, m: `flange.gap` in the paper and conicity geometries, the profile pair's
+/// first rigid flange contact (`ProfileTable::flange_start`) in the profile geometry.
+pub fn flange_clearance(p: &Params) -> Result<f64, SimError> {
+    Ok(centre_contact(p)?.flange_gap)
 }
 
 /// The Nadal limit of a geometry without a flange profile: never reached (finite, so that
@@ -410,6 +427,8 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         conicity: ct.effective_conicity(),
         flange_gap: cc.flange_gap,
         flange_k: p.flange.stiffness,
+        flange_mu: flange_friction(p),
+        flange_dr: p.flange.radius_offset,
         flange_c: p.flange.damping,
         derail_overlap: cc.derail_overlap,
         speed_ramp: p.integration.speed_ramp,
@@ -417,6 +436,18 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         nadal_limit: cc.nadal_limit,
         ..bogie_fields(p)
     })
+}
+
+/// The flange friction coefficient of the paper and conicity geometries' flange:
+/// `bogie.flange_mu` in the bogie model, `flange.mu` in the wheelset model (0 by default:
+/// the paper's study). The profile geometry's flange contact has its own FASTSIM at
+/// `contact.mu` and never reads it (0).
+pub fn flange_friction(p: &Params) -> f64 {
+    match (p.contact.geometry, p.vehicle.model) {
+        (crate::params::Geometry::Profile, _) => 0.0,
+        (_, crate::params::Model::Bogie) => p.bogie.flange_mu,
+        (_, crate::params::Model::Wheelset) => p.flange.mu,
+    }
 }
 
 /// The model constants' vehicle fields: `wheelsets` and, in the bogie model, the bogie's

@@ -504,6 +504,7 @@ mod tests {
             Ok(c.iter()
                 .map(|c| Outcome {
                     wear: 1.0,
+                    wear_flange: 0.0,
                     comfort: 1.0,
                     safety: 1.0,
                     safety_limit: 1.0,

@@ -431,7 +431,7 @@ mod tests {
         assert_ne!(a.header(Shard::ALL).id, b.header(Shard::ALL).id);
         // Each file holds its shard's 30 rows, so only the studies differ.
         let row =
-            crate::study::Row::from_csv("P1,1e5,0,1e5,20,1,ideal,0,1,1,1,1,ok,0,0,0,0,0,NaN", COLUMNS.len()).unwrap();
+            crate::study::Row::from_csv("P1,1e5,0,1e5,20,1,ideal,0,1,1,1,1,ok,0,0,0,0,0,NaN,0", COLUMNS.len()).unwrap();
         let file = |m: &MapStudy, index| StudyFile {
             header: m.header(Shard { index, count: 2 }),
             format: Format::Csv,

@@ -248,6 +248,7 @@ mod tests {
         let k = c.realisation as f64;
         Outcome {
             wear: k,
+            wear_flange: 0.0,
             comfort: 1.0,
             safety: if c.realisation.is_multiple_of(10) { 2e5 } else { 1.0 },
             safety_limit: 1e5,

@@ -19,9 +19,10 @@ use std::io::Write;
 
 /// The result columns, as `batch` writes them.
 ///
-/// The last three: EN 14363's instability rms of ΣY (limit: half of `safety_limit_N`), the
-/// largest 2 m-mean Y/Q and Nadal's limit (NaN where the geometry has no flange profile).
-pub const OUT_COLS: [&str; 11] = [
+/// EN 14363's instability rms of ΣY (limit: half of `safety_limit_N`), the largest 2 m-mean
+/// Y/Q and Nadal's limit (NaN where the geometry has no flange profile), and the flange's
+/// part of Γw (`Outcome::wear_flange`; 0 with a frictionless flange).
+pub const OUT_COLS: [&str; 12] = [
     "wear_N",
     "comfort_m_s2",
     "safety_N",
@@ -33,6 +34,7 @@ pub const OUT_COLS: [&str; 11] = [
     "instability_rms_N",
     "max_y_over_q",
     "nadal_limit",
+    "wear_flange_N",
 ];
 
 /// What a study file says about the study it belongs to.
@@ -95,6 +97,7 @@ pub struct Row {
     pub instability_rms: f64,
     pub max_y_over_q: f64,
     pub nadal_limit: f64,
+    pub wear_flange: f64,
 }
 
 impl Row {
@@ -107,13 +110,14 @@ impl Row {
             o.instability_rms,
             o.max_y_over_q,
             o.nadal_limit.unwrap_or(f64::NAN),
+            o.wear_flange,
         ];
         // `ok` or `failed: reason` (commas turned into `;` so the CSV stays one field).
         Row::assemble(&input, v, &o.status.label().replace(',', ";"), w)
     }
 
-    /// A row from its input texts, its first four results, its status and its last six.
-    fn assemble(input: &[String], v: [f64; 4], status: &str, w: [f64; 6]) -> Row {
+    /// A row from its input texts, its first four results, its status and its last seven.
+    fn assemble(input: &[String], v: [f64; 4], status: &str, w: [f64; 7]) -> Row {
         let mut line = input.join(",");
         line.push_str(&format!(",{},{},{},{},{status}", v[0], v[1], v[2], v[3]));
         for x in w {
@@ -133,6 +137,7 @@ impl Row {
             instability_rms: w[3],
             max_y_over_q: w[4],
             nadal_limit: w[5],
+            wear_flange: w[6],
         }
     }
 
@@ -172,6 +177,7 @@ impl Row {
             instability_rms: n(8)?,
             max_y_over_q: n(9)?,
             nadal_limit: n(10)?,
+            wear_flange: n(11)?,
         })
     }
 
@@ -230,7 +236,7 @@ pub fn row_json(columns: &[String], r: &Row) -> Value {
         "max_lateral_displacement": num(r.max_lateral_displacement),
         "flange_contact_fraction": num(r.flange_contact_fraction), "peak_flange_force": num(r.peak_flange_force),
         "instability_rms": num(r.instability_rms), "instability_limit": num(0.5 * r.safety_limit),
-        "max_y_over_q": num(r.max_y_over_q), "nadal_limit": num(r.nadal_limit)})
+        "max_y_over_q": num(r.max_y_over_q), "nadal_limit": num(r.nadal_limit), "wear_flange": num(r.wear_flange)})
 }
 
 /// Writes a study file row by row (streaming: nothing is kept).
@@ -333,6 +339,7 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
                 f("instability_rms")?,
                 f("max_y_over_q")?,
                 f("nadal_limit")?,
+                f("wear_flange")?,
             ];
             rows.push(Row::assemble(&input, v, &status, w));
         }
@@ -365,7 +372,7 @@ mod tests {
 
     fn row(status: &str, wear: f64) -> Row {
         let input = vec!["P1".to_string(), "1e5".to_string(), "low".to_string()];
-        Row::assemble(&input, [wear, 1.25, 3000.5, 47794.0], status, [0.004, 0.1, 0.0, 120.5, 0.03, 1.35])
+        Row::assemble(&input, [wear, 1.25, 3000.5, 47794.0], status, [0.004, 0.1, 0.0, 120.5, 0.03, 1.35, 0.0])
     }
 
     /// A row read back from its CSV line is the same row: the same bits in every number,
@@ -384,11 +391,13 @@ mod tests {
 
     #[test]
     fn bad_csv_lines_name_the_field() {
-        let e = Row::from_csv("P1,1e5,low,1.2,x,3,4,ok,5,6,7,8,9,10", 3).unwrap_err();
+        let e = Row::from_csv("P1,1e5,low,1.2,x,3,4,ok,5,6,7,8,9,10,0", 3).unwrap_err();
         assert!(e.contains("`x` (comfort_m_s2) is not a number"), "{e}");
-        let e = Row::from_csv("P1,1e5,1.2,1,3,4,ok,5,6,7,8,9,10", 3).unwrap_err();
-        assert!(e.contains("13 fields, the study has 14"), "{e}");
-        let e = Row::from_csv("P1,1e5,low,1.2,1,3,4,ok,5,6,7,8,y,10", 3).unwrap_err();
+        let e = Row::from_csv("P1,1e5,1.2,1,3,4,ok,5,6,7,8,9,10,0", 3).unwrap_err();
+        assert!(e.contains("14 fields, the study has 15"), "{e}");
+        let e = Row::from_csv("P1,1e5,low,1.2,1,3,4,ok,5,6,7,8,y,10,0", 3).unwrap_err();
         assert!(e.contains("`y` (max_y_over_q) is not a number"), "{e}");
+        let e = Row::from_csv("P1,1e5,low,1.2,1,3,4,ok,5,6,7,8,9,10,z", 3).unwrap_err();
+        assert!(e.contains("`z` (wear_flange_N) is not a number"), "{e}");
     }
 }

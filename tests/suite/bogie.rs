@@ -99,6 +99,8 @@ fn fixed_frame_leading_wheelset_is_the_wheelset_model_and_the_trailing_one_follo
     p.track.length = 600.0;
     p.integration.record_interval = p.integration.dt;
     p.contact.conicity = 0.05;
+    // Flange friction on in both models (the bogie's default; the wheelset model's is 0).
+    p.flange.mu = p.bogie.flange_mu;
     let wheelbase = 2.0 * p.bogie.semi_wheelbase;
     let mut c = Candidate::new(Arc::new(p.clone()), "P1").unwrap();
     // 2a / V = 0.1 s: a whole number of steps.

@@ -12,6 +12,7 @@ mod evaluator;
 mod f32_twin;
 mod fastsim;
 mod fastsim_saturation;
+mod flange_friction;
 mod geometry_mbench;
 mod gpu;
 mod gpu_shaders;

@@ -96,6 +96,7 @@ fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
     let t = Thresholds { wear_max: None, comfort_max: None, safety_max: limit };
     let mut o = Outcome {
         wear: 2.0,
+        wear_flange: 0.0,
         comfort: 1.0,
         safety: 0.2 * limit,
         safety_limit: limit,
@@ -118,10 +119,13 @@ fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
 }
 
 /// The speed search respects stability (issue 19, part 4). The conicity geometry (λ = 0.15)
-/// on P1 from 60 m/s: d0's nonlinear critical speed is about 39 m/s. With the check
+/// on P1 from 80 m/s (dampers to ground stabilise: with Cx high the wheelset model is
+/// stable well past d0's nonlinear critical speed of about 39 m/s). With the check
 /// (margin 1.1), every design the search keeps is stable at 1.1 V, judged independently
-/// by `critical-speed`'s grid test at that one speed; designs the check rejected exist
-/// (the check acts); and the speed found is no higher than without the check.
+/// by `critical-speed`'s grid test at that one speed with the search's criterion (after
+/// settling the motion no longer reaches the flange: threshold `flange.gap`); designs the
+/// check rejected exist (the check acts); and the speed found is no higher than without
+/// the check.
 #[test]
 fn speed_search_keeps_only_designs_stable_at_the_margin() {
     use bogieopt::batch::{Backend, Evaluator};
@@ -129,7 +133,7 @@ fn speed_search_keeps_only_designs_stable_at_the_margin() {
     let mut p = params();
     p.contact.geometry = bogieopt::params::Geometry::Conicity;
     let mut s = settings(&["P1"]);
-    s.vmax = Some(60.0);
+    s.vmax = Some(80.0);
     s.dv = 10.0;
     s.population = 6;
     s.generations = 2;
@@ -144,8 +148,14 @@ fn speed_search_keeps_only_designs_stable_at_the_margin() {
     let (v, d) = (r.v_max.expect("a stable design at some speed"), r.d_star.unwrap());
     assert_eq!(r.stable_at, Some(1.1 * v));
     // The grid method's test at 1.1 V*: one constant-speed lane from the 5 mm disturbance.
-    let spec =
-        CriticalSpec { dampers: Some(d), v_min: 1.1 * v - 0.5, v_max: 1.1 * v, step: 0.5, ..CriticalSpec::new("P1") };
+    let spec = CriticalSpec {
+        dampers: Some(d),
+        v_min: 1.1 * v - 0.5,
+        v_max: 1.1 * v,
+        step: 0.5,
+        threshold: p.flange.gap,
+        ..CriticalSpec::new("P1")
+    };
     let mut ev = Evaluator::new(Backend::Simd, Some(2)).unwrap();
     let c = critical_speed(&spec, &p, &mut |c: &[_]| ev.evaluate(c, None)).unwrap();
     let top = c.points.iter().find(|q| (q.speed - 1.1 * v).abs() < 1e-9).expect("1.1 V* evaluated");
