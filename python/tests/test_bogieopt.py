@@ -64,7 +64,7 @@ def test_evaluate_matches_batch_bit_for_bit(tmp_path, backend):
     ref = batch_json(tmp_path, backend)
     got = bogieopt.evaluate(CANDS, length=40, run_in=10, backend=backend)
     assert list(got["status"]) == [r["status"] for r in ref]
-    for k in ["wear", "comfort", "safety", "safety_limit", "max_lateral_displacement", "instability_rms", "max_y_over_q"]:
+    for k in ["wear", "comfort", "safety", "safety_limit", "max_lateral_displacement", "instability_rms", "max_y_over_q", "wear_flange"]:
         want = [r[k] if r[k] is not None else np.nan for r in ref]
         assert same_bits(got[k], want), (k, got[k], want)
     # Input order and the input columns come back.

@@ -79,6 +79,16 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
             );
         }
     }
+    if let Some(t) = s.stability_threshold {
+        if !(t.is_finite() && (1e-5..=0.05).contains(&t)) {
+            return bad(
+                "--stability-threshold",
+                "stability_threshold",
+                crate::params::fmt_num(t),
+                "1e-5 <= value <= 0.05 (m)".into(),
+            );
+        }
+    }
     if !(4..=MAX_POPULATION).contains(&s.population) {
         return bad("--pop", "population", s.population.to_string(), format!("4..={MAX_POPULATION}"));
     }

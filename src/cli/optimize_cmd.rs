@@ -50,6 +50,12 @@ pub struct OptimizeArgs {
     /// flange contact). 0: no check (the paper's procedure).
     #[arg(long, value_name = "FACTOR", default_value_t = 1.1, value_parser = parse_non_negative, allow_hyphen_values = true)]
     pub stability_margin: f64,
+    /// The stability check's amplitude threshold, m: a design whose max |y| after settling
+    /// exceeds it hunts. Default: the flange clearance of the geometry (flange to flange
+    /// is hunting; a smaller cycle that stays on the tread is not). 5e-4 is the grid
+    /// method's default threshold of `critical-speed`.
+    #[arg(long, value_name = "M", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub stability_threshold: Option<f64>,
     /// Speed search: step (the paper's loop) or bisect (faster; 0.5 m/s tolerance).
     #[arg(long, default_value = "step", value_name = "step|bisect")]
     pub speed_search: String,
@@ -270,6 +276,7 @@ fn settings(a: &OptimizeArgs) -> anyhow::Result<OptimizeSettings> {
         robust: a.robust.map(|k| Robust { realisations: k, stat: a.robust_stat }),
         route,
         stability_margin: (a.stability_margin != 0.0).then_some(a.stability_margin),
+        stability_threshold: a.stability_threshold,
     })
 }
 

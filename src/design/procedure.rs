@@ -79,6 +79,11 @@ pub struct OptimizeSettings {
     /// checkpoints written before it existed).
     #[serde(default)]
     pub stability_margin: Option<f64>,
+    /// The check's amplitude threshold, m: a probe whose max |y| after settling exceeds it
+    /// hunts. None: the flange clearance of the design's geometry
+    /// (`StabilityProbe::to_the_flange`; also the checkpoints written before it existed).
+    #[serde(default)]
+    pub stability_threshold: Option<f64>,
 }
 
 /// Name of the route-wide entry among `OptimizeSettings::scenarios`.
@@ -377,14 +382,20 @@ pub fn probe_speed(margin: f64, v: f64) -> f64 {
 }
 
 /// Marks each feasible member of `front` stable or not at `speed` (one batch of
-/// `StabilityProbe` runs of `base` with the member's dampers).
+/// `StabilityProbe` runs of `base` with the member's dampers), hunting beyond `threshold`
+/// (m; None: the flange clearance).
 fn mark_stability(
     front: &mut [Member],
     base: &Candidate,
     speed: f64,
+    threshold: Option<f64>,
     eval: &mut dyn EvaluateCandidates,
 ) -> anyhow::Result<()> {
-    let probe = crate::sim::setup::StabilityProbe::to_the_flange(&base.params)?;
+    use crate::sim::setup::StabilityProbe;
+    let probe = match threshold {
+        Some(threshold) => StabilityProbe { threshold, ..StabilityProbe::default() },
+        None => StabilityProbe::to_the_flange(&base.params)?,
+    };
     let judged: Vec<usize> = (0..front.len()).filter(|&i| front[i].feasible).collect();
     if judged.is_empty() {
         return Ok(());
@@ -634,7 +645,8 @@ fn run_speed(
     }
     let mut front = front_members(&opt, &mut problem)?;
     if let Some(margin) = s.stability_margin {
-        mark_stability(&mut front, &problem.base, probe_speed(margin, v), &mut *problem.eval)?;
+        let speed = probe_speed(margin, v);
+        mark_stability(&mut front, &problem.base, speed, s.stability_threshold, &mut *problem.eval)?;
     }
     // d*: the feasible (and, with the check, stable) member of least Γw.
     let best = front

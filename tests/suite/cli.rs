@@ -63,6 +63,8 @@ fn bad_input_exits_2_naming_the_field() {
     std::fs::write(&bad_toml, "[contact\nmu = 0.2\n").unwrap();
     let neg_toml = d.join("neg.toml");
     std::fs::write(&neg_toml, "[flange]\ngap = -1\n").unwrap();
+    let flange_toml = d.join("flange.toml");
+    std::fs::write(&flange_toml, "[bogie]\nflange_mu = 2\n").unwrap();
     let gauge_toml = d.join("gauge.toml");
     std::fs::write(&gauge_toml, "[profiles]\ngauge = 3.0\n").unwrap();
     let ramp_toml = d.join("ramp.toml");
@@ -88,6 +90,9 @@ fn bad_input_exits_2_naming_the_field() {
         (vec!["simulate", "--precision", "f64"], "--precision"),
         (vec!["simulate", "--adapter", "0"], "--adapter"),
         (vec!["optimize", "--pop", "2", "--out", d.to_str().unwrap()], "--pop"),
+        (vec!["optimize", "--stability-threshold", "0.1", "--out", d.to_str().unwrap()], "--stability-threshold"),
+        (vec!["optimize", "--stability-threshold", "-1e-3", "--out", d.to_str().unwrap()], "--stability-threshold"),
+        (vec!["simulate", "--config", flange_toml.to_str().unwrap()], "bogie.flange_mu"),
     ];
     for (args, needle) in cases {
         let o = bogieopt(&args);

@@ -118,6 +118,12 @@ fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
     assert!((g[1] - 0.1).abs() < 1e-12, "normalised violation 2 rms / limit - 1 = 0.1: {g:?}");
 }
 
+fn params_conicity() -> Params {
+    let mut p = params();
+    p.contact.geometry = bogieopt::params::Geometry::Conicity;
+    p
+}
+
 /// The speed search respects stability (issue 19, part 4). The conicity geometry (λ = 0.15)
 /// on P1 from 80 m/s (dampers to ground stabilise: with Cx high the wheelset model is
 /// stable well past d0's nonlinear critical speed of about 39 m/s). With the check
@@ -125,13 +131,12 @@ fn instability_beyond_half_the_prudhomme_limit_is_infeasible() {
 /// by `critical-speed`'s grid test at that one speed with the search's criterion (after
 /// settling the motion no longer reaches the flange: threshold `flange.gap`); designs the
 /// check rejected exist (the check acts); and the speed found is no higher than without
-/// the check.
+/// the check; a stricter threshold (0.5 mm) gives no higher a speed.
 #[test]
 fn speed_search_keeps_only_designs_stable_at_the_margin() {
     use bogieopt::batch::{Backend, Evaluator};
     use bogieopt::study::critical::{critical_speed, CriticalSpec};
-    let mut p = params();
-    p.contact.geometry = bogieopt::params::Geometry::Conicity;
+    let p = params_conicity();
     let mut s = settings(&["P1"]);
     s.vmax = Some(80.0);
     s.dv = 10.0;
@@ -161,9 +166,18 @@ fn speed_search_keeps_only_designs_stable_at_the_margin() {
     let top = c.points.iter().find(|q| (q.speed - 1.1 * v).abs() < 1e-9).expect("1.1 V* evaluated");
     assert!(!top.hunting, "d* {d:?} hunts at {} m/s: {:?}", 1.1 * v, top);
     // Without the check the search stops at the same speed or a higher one.
-    let mut ck0 = Checkpoint::new(bogieopt::design::procedure::OptimizeSettings { stability_margin: None, ..s }, p);
+    let mut ck0 =
+        Checkpoint::new(bogieopt::design::procedure::OptimizeSettings { stability_margin: None, ..s.clone() }, p);
     run(&mut ck0, |_| Ok(()), |_| {}).unwrap();
     let v0 = ck0.scenarios[0].result.clone().unwrap().v_max.unwrap();
     eprintln!("without the check: V* = {v0}");
     assert!(v0 >= v);
+    // A threshold inside the motion that the default's flange criterion lets settle (the
+    // grid method's 0.5 mm) judges the same probes more strictly: no higher a speed.
+    let strict = bogieopt::design::procedure::OptimizeSettings { stability_threshold: Some(5e-4), ..s };
+    let mut ck1 = Checkpoint::new(strict, params_conicity());
+    run(&mut ck1, |_| Ok(()), |_| {}).unwrap();
+    let v1 = ck1.scenarios[0].result.clone().unwrap().v_max.unwrap();
+    eprintln!("with a 0.5 mm threshold: V* = {v1}");
+    assert!(v1 <= v);
 }

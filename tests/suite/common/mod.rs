@@ -35,6 +35,7 @@ pub fn settings(scenarios: &[&str]) -> OptimizeSettings {
         robust: None,
         route: None,
         stability_margin: None,
+        stability_threshold: None,
     }
 }
 
