@@ -242,6 +242,11 @@ impl Evaluator {
                     "--model bogie runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels are the wheelset model's (issue 19)".into(),
                 ));
             }
+            if cands.iter().any(|c| crate::sim::setup::has_series_stiffness(&c.params)) {
+                return Err(SimError::GpuSetup(
+                    "dampers.series_kx/_ky/_kz > 0 (Maxwell dampers) run on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have rigid dampers; allowed on the GPU: 0".into(),
+                ));
+            }
             if let Some(c) = cands.iter().find(|c| crate::sim::setup::flange_friction(&c.params) > 0.0) {
                 return Err(SimError::GpuSetup(format!(
                     "flange.mu = {} (flange friction) runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have a frictionless flange; allowed on the GPU: flange.mu = 0",

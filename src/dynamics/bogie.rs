@@ -22,7 +22,7 @@
 //! yaw `−2 b_2² K_x2 ψ_f − C_ψ ψ̇_f`, and carries 2W − m_f g statically (each wheelset's
 //! load W comes through its primary, as in the wheelset model).
 
-use super::rhs::{contact_sums, wheelset_motion, Outputs, TrackSample};
+use super::rhs::{contact_sums, damper_sums, wheelset_motion, Outputs, TrackSample};
 use super::{Lookup, ModelLanes, State, PHI, PSI, X, Y, Z};
 use crate::contact::fastsim::{Grid, Solver};
 use crate::lane::Lane;
@@ -174,6 +174,7 @@ impl<L: Lane> BogieState<L> {
         for j in 0..bodies {
             add(&mut self.wheelsets[j].q, &d.wheelsets[j].q);
             add(&mut self.wheelsets[j].v, &d.wheelsets[j].v);
+            add(&mut self.wheelsets[j].d, &d.wheelsets[j].d);
         }
         if bogie {
             add(&mut self.frame_q, &d.frame_q);
@@ -293,17 +294,20 @@ pub fn bogie_motion<L: Lane>(
         let dvphi = w.v[PHI] - vphif;
         let dpsi = w.q[PSI] + kappa * aj - psif;
         let dvpsi = w.v[PSI] - vpsif;
-        let fx = -(m.kx2 * dx + m.cx2 * dvx);
-        let fy = -(m.ky2 * dy + m.cy2 * dvy);
-        let fz = -(m.kz2 * dz + m.cz2 * dvz);
-        let mx = -(m.arm2 * (m.kz2 * dphi + m.cz2 * dvphi));
-        let mz = -(m.arm2 * (m.kx2 * dpsi + m.cx2 * dvpsi));
+        let (c, dd) = damper_sums(m, w, [dvx, dvy, dvz, dvphi, dvpsi]);
+        d.wheelsets[j].d = dd;
+        let fx = -(m.kx2 * dx + c[0]);
+        let fy = -(m.ky2 * dy + c[1]);
+        let fz = -(m.kz2 * dz + c[2]);
+        let mx = -(m.arm2 * (m.kz2 * dphi + c[3]));
+        let mz = -(m.arm2 * (m.kx2 * dpsi + c[4]));
         sums[0] += fx;
         sums[1] += fy;
         sums[2] += fz;
         sums[3] += mx;
         sums[4] += mz;
-        d.wheelsets[j] = wheelset_motion(m, w, &sums, &mut outs[j]);
+        let dd = d.wheelsets[j].d;
+        d.wheelsets[j] = State { d: dd, ..wheelset_motion(m, w, &sums, &mut outs[j]) };
         // Reactions on the frame: the forces at (a_j, ·, 0) and the box pairs' moments.
         ff[0] -= fy;
         ff[1] -= fz;

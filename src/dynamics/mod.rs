@@ -11,8 +11,8 @@ pub mod steady;
 pub use model::{ModelLanes, ModelScalars};
 pub use profile::{Lookup, ProfileTable};
 pub use rhs::{
-    contact_sums, flange_friction, ground_suspension, rhs, rhs_f32, rhs_f64, rhs_f64_linear, wheelset_motion,
-    FlangeFriction, Outputs, TrackSample,
+    contact_sums, damper_sums, flange_friction, ground_suspension, rhs, rhs_f32, rhs_f64, rhs_f64_linear,
+    wheelset_motion, FlangeFriction, Outputs, TrackSample,
 };
 pub use rk4::{rk4_step, vehicle_rhs, TrackSource};
 
@@ -24,6 +24,12 @@ use crate::lane::Lane;
 pub struct State<L: Lane> {
     pub q: [L; 5],
     pub v: [L; 5],
+    /// The primary dampers' Maxwell states (issue 19; docs/model.md §5, "Dampers with
+    /// series stiffness"), in the order of the force sums [x, y, z, φ, ψ]: each the force
+    /// (or, for φ and ψ, the moment over b_s²) that the damper pairs transmit, whose
+    /// rigid value is [2Cx ẋ, 2Cy ẏ, 2Cz ż, 2Cz φ̇, 2Cx ψ̇] (relative to what they join).
+    /// Zero and unused where a damper has no series stiffness (the paper's).
+    pub d: [L; 5],
 }
 
 /// Indices into [`State::q`] and [`State::v`].
@@ -35,7 +41,7 @@ pub const PHI: usize = 4;
 
 impl<L: Lane> State<L> {
     pub fn zero() -> Self {
-        State { q: [L::zero(); 5], v: [L::zero(); 5] }
+        State { q: [L::zero(); 5], v: [L::zero(); 5], d: [L::zero(); 5] }
     }
 
     /// `self + h · d` (d a derivative: d.q = rates, d.v = accelerations).
@@ -45,6 +51,7 @@ impl<L: Lane> State<L> {
         for i in 0..5 {
             r.q[i] = self.q[i] + h * d.q[i];
             r.v[i] = self.v[i] + h * d.v[i];
+            r.d[i] = self.d[i] + h * d.d[i];
         }
         r
     }
@@ -55,6 +62,7 @@ impl<L: Lane> State<L> {
         let mut m = L::mask_splat(true);
         for i in 0..5 {
             m = L::and(m, L::and(self.q[i].is_finite(), self.v[i].is_finite()));
+            m = L::and(m, self.d[i].is_finite());
         }
         m
     }
@@ -66,6 +74,7 @@ impl<L: Lane> State<L> {
         for i in 0..5 {
             r.q[i] = L::select(m, a.q[i], b.q[i]);
             r.v[i] = L::select(m, a.v[i], b.v[i]);
+            r.d[i] = L::select(m, a.d[i], b.d[i]);
         }
         r
     }

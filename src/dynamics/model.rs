@@ -84,6 +84,12 @@ model_fields!(
     cx2,
     cy2,
     cz2,
+    /// Relaxation rates k/c (1/s) of the longitudinal, lateral and vertical dampers'
+    /// Maxwell elements (their series stiffness k per damper); 0 for a rigid damper (the
+    /// paper's), and also where c/k is below the time step (docs/model.md §5).
+    maxwell_rate_x,
+    maxwell_rate_y,
+    maxwell_rate_z,
     /// Lateral arm squared b_s², m².
     arm2,
     /// Forward speed V, m/s.

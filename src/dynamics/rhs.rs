@@ -101,22 +101,49 @@ pub fn rhs<L: Lane>(
     solver: impl Solver,
 ) -> (State<L>, Outputs<L>) {
     let (mut sums, mut out) = contact_sums(m, grid, geo, tr, st, solver);
-    ground_suspension(m, st, &mut sums);
+    let dd = ground_suspension(m, st, &mut sums);
     let d = wheelset_motion(m, st, &sums, &mut out);
-    (d, out)
+    (State { d: dd, ..d }, out)
 }
 
 /// The wheelset model's primary suspension, between the wheelset and the driven bogie
 /// frame held on the track (two axle boxes), added to the forces `sums`.
 #[inline(always)]
-pub fn ground_suspension<L: Lane>(m: &ModelLanes<L>, st: &State<L>, sums: &mut [L; 5]) {
+pub fn ground_suspension<L: Lane>(m: &ModelLanes<L>, st: &State<L>, sums: &mut [L; 5]) -> [L; 5] {
     let [x, y, z, psi, phi] = st.q;
     let [vx, vy, vz, vpsi, vphi] = st.v;
-    sums[0] -= m.kx2 * x + m.cx2 * vx;
-    sums[1] -= m.ky2 * y + m.cy2 * vy;
-    sums[2] -= m.kz2 * z + m.cz2 * vz;
-    sums[3] -= m.arm2 * (m.kz2 * phi + m.cz2 * vphi);
-    sums[4] -= m.arm2 * (m.kx2 * psi + m.cx2 * vpsi);
+    let (c, dd) = damper_sums(m, st, [vx, vy, vz, vphi, vpsi]);
+    sums[0] -= m.kx2 * x + c[0];
+    sums[1] -= m.ky2 * y + c[1];
+    sums[2] -= m.kz2 * z + c[2];
+    sums[3] -= m.arm2 * (m.kz2 * phi + c[3]);
+    sums[4] -= m.arm2 * (m.kx2 * psi + c[4]);
+    dd
+}
+
+/// The primary dampers' sums [2Cx g_x, 2Cy g_y, 2Cz g_z, 2Cz g_φ, 2Cx g_ψ] for the
+/// relative rates `g` = [ẋ, ẏ, ż, φ̇, ψ̇] across them (the moments' b_s² applied by the
+/// caller), and the time derivative of the Maxwell states `st.d`.
+///
+/// A damper with series stiffness k (a Maxwell element: the damper c behind the spring k,
+/// per box) transmits the force F with Ḟ = k (v − F/c); summed over the two boxes of a
+/// pair, each sum D obeys Ḋ = r (C g − D) with r = k/c, its relaxation rate
+/// (`ModelField::maxwell_rate_*`, 0 for a rigid damper: the paper's, whose sum is C g).
+/// A rigid damper's terms are the products of before, bit for bit.
+#[inline(always)]
+pub fn damper_sums<L: Lane>(m: &ModelLanes<L>, st: &State<L>, g: [L; 5]) -> ([L; 5], [L; 5]) {
+    let zero = L::zero();
+    let coeff = [m.cx2, m.cy2, m.cz2, m.cz2, m.cx2];
+    let rate = [m.maxwell_rate_x, m.maxwell_rate_y, m.maxwell_rate_z, m.maxwell_rate_z, m.maxwell_rate_x];
+    let mut c = [zero; 5];
+    let mut dd = [zero; 5];
+    for k in 0..5 {
+        let rigid = coeff[k] * g[k];
+        let series = rate[k].gt(zero);
+        c[k] = L::select(series, st.d[k], rigid);
+        dd[k] = L::select(series, rate[k] * (rigid - st.d[k]), zero);
+    }
+    (c, dd)
 }
 
 /// The wheel–rail forces on one wheelset at state `st` (in its own track frame):

@@ -8,7 +8,7 @@
 
 use super::bogie::{bogie_motion, BogieLanes, BogieState};
 use super::rhs::{contact_sums, ground_suspension, wheelset_motion};
-use super::{Lookup, ModelLanes, Outputs, TrackSample};
+use super::{Lookup, ModelLanes, Outputs, State, TrackSample};
 use crate::contact::fastsim::{Grid, Solver};
 use crate::lane::Lane;
 
@@ -51,9 +51,9 @@ pub fn vehicle_rhs<L: Lane>(
     }
     let [(mut sums, mut out), (_, unused)] = contacts;
     let w = &st.wheelsets[0];
-    ground_suspension(m, w, &mut sums);
+    let dd = ground_suspension(m, w, &mut sums);
     let mut d = BogieState::zero();
-    d.wheelsets[0] = wheelset_motion(m, w, &sums, &mut out);
+    d.wheelsets[0] = State { d: dd, ..wheelset_motion(m, w, &sums, &mut out) };
     (d, [out, unused])
 }
 

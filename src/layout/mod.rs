@@ -285,11 +285,15 @@ pub mod state {
     pub const FLANGE_WEAR_C: usize = 65;
     pub const FLANGE_WEAR_SQ_TRAIL: usize = 66;
     pub const FLANGE_WEAR_C_TRAIL: usize = 67;
+    /// The primary dampers' Maxwell states (`dynamics::State::d`, five per wheelset):
+    /// the leading (or only) wheelset's and the trailing one's.
+    pub const DAMPER: usize = 68;
+    pub const DAMPER_TRAIL: usize = 73;
     /// Number of state fields.
-    pub const FIELDS: usize = 68;
+    pub const FIELDS: usize = 78;
     /// The fields by group (WGSL name `S_<GROUP>`, first index, count): what the shaders'
     /// state rows are generated from (`super::wgsl_constants`), in index order.
-    pub const ROWS: [(&str, usize, usize); 26] = [
+    pub const ROWS: [(&str, usize, usize); 28] = [
         ("Q", Q, 5),
         ("V", V, 5),
         ("WEAR_SQ", WEAR_SQ, 1),
@@ -315,6 +319,8 @@ pub mod state {
         ("FLANGE_WEAR_C", FLANGE_WEAR_C, 1),
         ("FLANGE_WEAR_SQ_TRAIL", FLANGE_WEAR_SQ_TRAIL, 1),
         ("FLANGE_WEAR_C_TRAIL", FLANGE_WEAR_C_TRAIL, 1),
+        ("DAMPER", DAMPER, 5),
+        ("DAMPER_TRAIL", DAMPER_TRAIL, 5),
         // Not a field of the CPU state: the device keeps the failing value in the row after
         // the last field (the CPU keeps it in `RunBuffers::fail_value`).
         ("FAIL_VALUE", FIELDS, 1),
@@ -389,6 +395,16 @@ pub mod state {
         "flange_wear_c",
         "flange_wear_sq_trail",
         "flange_wear_c_trail",
+        "damper_x",
+        "damper_y",
+        "damper_z",
+        "damper_phi",
+        "damper_psi",
+        "damper_trail_x",
+        "damper_trail_y",
+        "damper_trail_z",
+        "damper_trail_phi",
+        "damper_trail_psi",
     ];
 }
 

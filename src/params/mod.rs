@@ -227,6 +227,11 @@ pub struct Dampers {
     pub cz: f64,
     pub lower: f64,
     pub upper: f64,
+    /// Series stiffness of each longitudinal, lateral and vertical damper (its rubber
+    /// bushes; a Maxwell element), N/m; 0: none (a rigid damper, the paper's).
+    pub series_kx: f64,
+    pub series_ky: f64,
+    pub series_kz: f64,
 }
 
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]

@@ -77,6 +77,11 @@ impl Params {
         for (f, v) in [("dampers.cx", d.cx), ("dampers.cy", d.cy), ("dampers.cz", d.cz)] {
             check(f, v, d.lower, true, d.upper, true)?;
         }
+        for (f, v) in
+            [("dampers.series_kx", d.series_kx), ("dampers.series_ky", d.series_ky), ("dampers.series_kz", d.series_kz)]
+        {
+            non_negative(f, v)?;
+        }
         let c = &self.contact;
         check("contact.mu", c.mu, 0.0, false, 2.0, true)?;
         positive("contact.youngs_modulus", c.youngs_modulus)?;

@@ -48,6 +48,7 @@ pub fn chunk_end(batch: &Batch, base: usize) -> u64 {
 /// block and wear sum (leading first).
 const WHEELSET_Q: [usize; 2] = [sf::Q, sf::Q_TRAIL];
 const WHEELSET_V: [usize; 2] = [sf::V, sf::V_TRAIL];
+const WHEELSET_D: [usize; 2] = [sf::DAMPER, sf::DAMPER_TRAIL];
 const WHEELSET_YQ_F: [usize; 2] = [sf::YQ_F, sf::YQ_F_TRAIL];
 const WHEELSET_SY: [usize; 2] = [sf::SY_BLOCK, sf::SY_BLOCK_TRAIL];
 
@@ -88,6 +89,7 @@ pub fn run_steps<L: Lane>(
         for c in 0..5 {
             st.wheelsets[j].q[c] = ld(WHEELSET_Q[j] + c);
             st.wheelsets[j].v[c] = ld(WHEELSET_V[j] + c);
+            st.wheelsets[j].d[c] = ld(WHEELSET_D[j] + c);
         }
     }
     if bogie {
@@ -265,6 +267,7 @@ pub fn run_steps<L: Lane>(
         for c in 0..5 {
             store(WHEELSET_Q[j] + c, st.wheelsets[j].q[c]);
             store(WHEELSET_V[j] + c, st.wheelsets[j].v[c]);
+            store(WHEELSET_D[j] + c, st.wheelsets[j].d[c]);
         }
         store(WHEELSET_YQ_F[j], yq_f[j][0]);
         store(WHEELSET_YQ_F[j] + 1, yq_f[j][1]);

@@ -405,6 +405,9 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         cx2: 2.0 * c.dampers[0],
         cy2: 2.0 * c.dampers[1],
         cz2: 2.0 * c.dampers[2],
+        maxwell_rate_x: maxwell_rate(p.dampers.series_kx, c.dampers[0], p.integration.dt),
+        maxwell_rate_y: maxwell_rate(p.dampers.series_ky, c.dampers[1], p.integration.dt),
+        maxwell_rate_z: maxwell_rate(p.dampers.series_kz, c.dampers[2], p.integration.dt),
         arm2: s.arm * s.arm,
         speed: c.speed,
         curvature: c.scenario.curvature(),
@@ -436,6 +439,24 @@ pub fn model_scalars(c: &Candidate) -> Result<ModelScalars, SimError> {
         nadal_limit: cc.nadal_limit,
         ..bogie_fields(p)
     })
+}
+
+/// The relaxation rate k/c (1/s) of a damper c (N s/m) behind its series stiffness k
+/// (N/m; 0: none): 0, a rigid damper, where k or c is 0 or where the relaxation time c/k
+/// is below the step `dt` (its spring then cuts the damping only above k/(2π c) ≥
+/// 1/(2π dt), 318 Hz at 0.5 ms, outside the model's band, and the explicit RK4 would
+/// need a shorter step for it).
+pub fn maxwell_rate(k: f64, c: f64, dt: f64) -> f64 {
+    if k <= 0.0 || c <= 0.0 || k * dt > c {
+        return 0.0;
+    }
+    k / c
+}
+
+/// Whether any damper of `p` has a series stiffness (a Maxwell element).
+pub fn has_series_stiffness(p: &Params) -> bool {
+    let d = &p.dampers;
+    d.series_kx > 0.0 || d.series_ky > 0.0 || d.series_kz > 0.0
 }
 
 /// The flange friction coefficient of the paper and conicity geometries' flange:

@@ -180,18 +180,37 @@ pub fn setup(
 /// The bogie's constants from the parameters' `[bogie]` (one mapping, `sim::setup`'s).
 pub use crate::sim::setup::bogie_scalars;
 
+/// Central-difference step of a Maxwell damper state (a force, N; it enters linearly).
+const DAMPER_STEP: f64 = 1e-3;
+
+/// The Maxwell damper states (`State::d` indices, in [x, y, z, φ, ψ] order) that the
+/// model integrates: those of the dampers with a series stiffness. They follow the
+/// coordinates and rates in the state vector, per wheelset (a rigid damper's state is
+/// constant at 0 in the kernel and would add a zero eigenvalue here).
+fn maxwell(model: &ModelScalars) -> Vec<usize> {
+    let rate =
+        [model.maxwell_rate_x, model.maxwell_rate_y, model.maxwell_rate_z, model.maxwell_rate_z, model.maxwell_rate_x];
+    (0..5).filter(|&k| rate[k] > 0.0).collect()
+}
+
 fn wheelset_system<'a>(model: &ModelScalars, site: Site<'a>) -> System<'a> {
     let m = ModelLanes::<f64>::gather(std::slice::from_ref(model));
     let a0 = model.a0;
+    let mut steps = WHEELSET_STEPS.to_vec();
+    let dampers = maxwell(model);
+    steps.extend(dampers.iter().map(|_| DAMPER_STEP));
     System {
         f: Box::new(move |x: &[f64]| {
             let mut s = State::zero();
             s.q.copy_from_slice(&x[..5]);
-            s.v.copy_from_slice(&x[5..]);
+            s.v.copy_from_slice(&x[5..10]);
+            for (i, &k) in dampers.iter().enumerate() {
+                s.d[k] = x[10 + i];
+            }
             let d = derivative(&m, &site, &s);
-            d.q.iter().chain(d.v.iter()).copied().collect()
+            d.q.iter().chain(d.v.iter()).copied().chain(dampers.iter().map(|&k| d.d[k])).collect()
         }),
-        steps: WHEELSET_STEPS.to_vec(),
+        steps,
         scale: vec![1.0, 1.0, 1.0, a0, a0],
         coordinates: &COORDINATES,
     }
@@ -208,6 +227,9 @@ fn bogie_system<'a>(model: &ModelScalars, bogie: &BogieScalars, site: Site<'a>) 
     steps.extend_from_slice(&FRAME_STEPS[5..]);
     steps.extend_from_slice(&WHEELSET_STEPS[5..]);
     steps.extend_from_slice(&WHEELSET_STEPS[5..]);
+    let dampers = maxwell(model);
+    steps.extend(dampers.iter().chain(&dampers).map(|_| DAMPER_STEP));
+    let n = 2 * crate::dynamics::bogie::BOGIE_COORDINATES;
     let wheelset_scale = [1.0, 1.0, 1.0, a0, a0];
     let mut scale = vec![1.0, 1.0, a0, a, a];
     scale.extend_from_slice(&wheelset_scale);
@@ -219,7 +241,12 @@ fn bogie_system<'a>(model: &ModelScalars, bogie: &BogieScalars, site: Site<'a>) 
     let cache: std::cell::RefCell<Vec<([u64; 10], Contact)>> = std::cell::RefCell::new(Vec::new());
     System {
         f: Box::new(move |x: &[f64]| {
-            let st = BogieState::from_vec(x);
+            let mut st = BogieState::from_vec(&x[..n]);
+            let nd = dampers.len();
+            for (i, &k) in dampers.iter().enumerate() {
+                st.wheelsets[0].d[k] = x[n + i];
+                st.wheelsets[1].d[k] = x[n + nd + i];
+            }
             let contact = |w: &State<f64>| -> Contact {
                 let mut key = [0u64; 10];
                 for i in 0..5 {
@@ -242,7 +269,12 @@ fn bogie_system<'a>(model: &ModelScalars, bogie: &BogieScalars, site: Site<'a>) 
                 c
             };
             let contacts = [contact(&st.wheelsets[0]), contact(&st.wheelsets[1])];
-            bogie_motion(&m, &b, &st, contacts).0.to_vec()
+            let d = bogie_motion(&m, &b, &st, contacts).0;
+            let mut out = d.to_vec();
+            for w in &d.wheelsets {
+                out.extend(dampers.iter().map(|&k| w.d[k]));
+            }
+            out
         }),
         steps,
         scale,
@@ -255,9 +287,10 @@ fn bogie_system<'a>(model: &ModelScalars, bogie: &BogieScalars, site: Site<'a>) 
 fn equilibrium(sys: &System, start: Option<&[f64]>) -> (Vec<f64>, f64, usize) {
     let n = sys.scale.len();
     let acc = |q: &[f64]| -> Vec<f64> {
+        // At rest every damper state is 0 (its rate C g − D vanishes with g and D).
         let mut x = q.to_vec();
-        x.resize(2 * n, 0.0);
-        (sys.f)(&x)[n..].to_vec()
+        x.resize(sys.steps.len(), 0.0);
+        (sys.f)(&x)[n..2 * n].to_vec()
     };
     newton(&acc, &sys.steps[..n], start, EQUILIBRIUM_TOL)
 }
@@ -269,16 +302,16 @@ fn linearise_system(sys: &System, speed: f64, start: Option<&[f64]>) -> Result<L
             "no equilibrium found at {speed} m/s: an acceleration of {residual:.3e} is left after {iterations} Newton iterations"
         )));
     }
-    let n = q.len();
+    let order = sys.steps.len();
     let mut x0 = q.clone();
-    x0.resize(2 * n, 0.0);
-    let mut jac = vec![vec![0.0; 2 * n]; 2 * n];
-    for j in 0..2 * n {
+    x0.resize(order, 0.0);
+    let mut jac = vec![vec![0.0; order]; order];
+    for j in 0..order {
         let (mut xp, mut xm) = (x0.clone(), x0.clone());
         xp[j] += sys.steps[j];
         xm[j] -= sys.steps[j];
         let (fp, fm) = ((sys.f)(&xp), (sys.f)(&xm));
-        for i in 0..2 * n {
+        for i in 0..order {
             jac[i][j] = (fp[i] - fm[i]) / (2.0 * sys.steps[j]);
         }
     }

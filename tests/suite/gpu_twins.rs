@@ -157,6 +157,7 @@ fn states_and_tracks(n: usize) -> (Vec<State<f64>>, Vec<TrackSample<f64>>) {
         st.push(State {
             q: [1e-4 * s, 8e-3 * (s - 0.3), -2e-5 * s, 3e-3 * (0.5 - s), 1e-3 * s],
             v: [1e-3, 0.05 * (0.5 - s), 0.01 * s, 0.02 * s, -0.01],
+            d: [0.0; 5],
         });
         tr.push(TrackSample { z: [1e-3 * s, -5e-4], dz: [1e-3, -2e-3 * s], y: 1e-3 * (0.5 - s), dy: 5e-4 });
     }
@@ -168,7 +169,7 @@ fn state_rows(v: &[State<f64>]) -> Vec<Vec<f64>> {
 }
 
 fn to_f32_state(s: &State<f64>) -> State<f32> {
-    State { q: s.q.map(|x| x as f32), v: s.v.map(|x| x as f32) }
+    State { q: s.q.map(|x| x as f32), v: s.v.map(|x| x as f32), d: [0.0; 5] }
 }
 
 #[test]
@@ -187,7 +188,7 @@ fn rhs_shader_matches_its_cpu_twins() {
         let tr =
             TrackSample::<f32> { z: t.z.map(|x| x as f32), dz: t.dz.map(|x| x as f32), y: t.y as f32, dy: t.dy as f32 };
         let (d, out) = rhs_f32(&m, &grid, None, &tr, &to_f32_state(&states[i]));
-        cpu_d.push(State { q: d.q.map(|x| x as f64), v: d.v.map(|x| x as f64) });
+        cpu_d.push(State { q: d.q.map(|x| x as f64), v: d.v.map(|x| x as f64), d: [0.0; 5] });
         cpu_sum_y.push(out.sum_y as f64);
     }
     let gpu = twin::rhs(&ctx, Precision::F32, &grid, &ms, &tracks, &states).unwrap();
@@ -241,6 +242,7 @@ fn rk4_step_shader_matches_its_cpu_twin() {
         .map(|i| State {
             q: std::array::from_fn(|c| bufs.get(sf::Q + c, i)),
             v: std::array::from_fn(|c| bufs.get(sf::V + c, i)),
+            d: [0.0; 5],
         })
         .collect();
     let gpu = twin::rk4_step(&ctx, Precision::F32, &batch).unwrap();

@@ -20,6 +20,7 @@ mod gpu_twins;
 mod hardening;
 mod hertz_kalker;
 mod layers;
+mod maxwell;
 mod optimize;
 mod optimizer;
 mod parity;

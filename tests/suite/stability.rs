@@ -131,18 +131,58 @@ fn linear_critical_speed_matches_wickens_with_the_roll_of_coned_wheels() {
 /// bias to about ±1 m/s.
 #[test]
 fn linear_and_nonlinear_critical_speeds_agree_at_small_disturbance() {
-    use bogieopt::batch::{Backend, Evaluator};
-    use bogieopt::study::critical::{critical_speed, CriticalSpec};
     let mut p = Params::defaults();
     p.contact.geometry = Geometry::Conicity;
+    let (v_lin, v_nl) = linear_and_nonlinear(&p, 1e-3, 700.0);
+    assert!((v_nl / v_lin - 1.0).abs() < 0.05, "nonlinear {v_nl} against linear {v_lin} m/s");
+}
+
+/// Dampers with series stiffness (Maxwell elements: the longitudinal ones behind
+/// 2e7 N/m, the vertical ones behind 5e6 N/m, d0, conicity geometry): the linearisation
+/// with the dampers' states and the kernel's nonlinear integration of them agree on the
+/// critical speed within 5 %, in both models, from a 0.1 mm disturbance judged against
+/// 0.1 mm after 1500 m (the wheelset model's reading falls towards the linear one with the
+/// amplitude: 58.5 m/s from 1 mm, 57.25 from 0.3 mm, 56.25 from 0.1 mm, against 55.6:
+/// FASTSIM's creep is not linear at a millimetre). In the wheelset model, whose dampers act to
+/// ground, the bushes raise the critical speed by over 10 % (rigid: 38.3 m/s): at the
+/// hunting frequency a Maxwell element adds the stiffness ω²c²k/(k² + ω²c²) (about
+/// 2 × 7e4 N/m here) to the paper's very soft Kx.
+#[test]
+fn maxwell_dampers_linear_and_nonlinear_critical_speeds_agree() {
+    let mut p = Params::defaults();
+    p.contact.geometry = Geometry::Conicity;
+    let rigid = {
+        let speeds: Vec<f64> = (10..=100).map(f64::from).collect();
+        let spec = StabilitySpec { scenario: "P1".into(), dampers: None, speeds, creep: CreepLaw::Fastsim };
+        stability(&spec, &p).unwrap().critical_speed.unwrap()
+    };
+    p.dampers.series_kx = 2e7;
+    p.dampers.series_kz = 5e6;
+    for model in [bogieopt::params::Model::Wheelset, bogieopt::params::Model::Bogie] {
+        p.vehicle.model = model;
+        let (v_lin, v_nl) = linear_and_nonlinear(&p, 1e-4, 1500.0);
+        assert!((v_nl / v_lin - 1.0).abs() < 0.05, "{model:?}: nonlinear {v_nl} against linear {v_lin} m/s");
+        if model == bogieopt::params::Model::Wheelset {
+            assert!(v_lin > 1.1 * rigid, "Maxwell {v_lin} against rigid {rigid} m/s");
+        }
+    }
+}
+
+/// The linear critical speed of `p` (10..100 m/s) and the nonlinear one of `critical-speed`'s
+/// grid within ±20 % of it, from the lateral disturbance `amplitude` (m) judged against the
+/// same amplitude after `settle` m.
+fn linear_and_nonlinear(p: &Params, amplitude: f64, settle: f64) -> (f64, f64) {
+    use bogieopt::batch::{Backend, Evaluator};
+    use bogieopt::study::critical::{critical_speed, CriticalSpec};
+    let p = p.clone();
     let speeds: Vec<f64> = (10..=100).map(f64::from).collect();
     let lin = stability(&StabilitySpec { scenario: "P1".into(), dampers: None, speeds, creep: CreepLaw::Fastsim }, &p)
         .unwrap();
     let v_lin = lin.critical_speed.expect("the conicity geometry hunts below 100 m/s");
     let spec = CriticalSpec {
-        disturbance: 1e-3,
-        threshold: 1e-3,
-        settle: 700.0,
+        disturbance: amplitude,
+        threshold: amplitude,
+        settle,
         window: 100.0,
         v_min: (0.8 * v_lin).floor(),
         v_max: (1.2 * v_lin).ceil(),
@@ -155,7 +195,7 @@ fn linear_and_nonlinear_critical_speeds_agree_at_small_disturbance() {
     let nl = critical_speed(&spec, &p, &mut eval).unwrap();
     let v_nl = nl.critical_speed.expect("hunting within ±20 % of the linear critical speed");
     eprintln!("linear {v_lin:.3} m/s ({:.3} Hz), nonlinear {v_nl:.3} m/s", lin.critical_mode.unwrap().frequency_hz);
-    assert!((v_nl / v_lin - 1.0).abs() < 0.05, "nonlinear {v_nl} against linear {v_lin} m/s");
+    (v_lin, v_nl)
 }
 
 /// The ramp method's blocks carry the frequency of the lateral motion: where that motion

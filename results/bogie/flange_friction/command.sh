@@ -30,4 +30,15 @@ for P in P1 P5; do
     --output montecarlo_${P}_d0_1000.csv > montecarlo_${P}_1000.summary.json
 done
 fi
+# 5. Table 4 on the profiles again with the first version's 0.5 mm stability threshold.
+if step 5; then /usr/bin/time -f "wall %e s" $B optimize --scenario all --model bogie --geometry profile --stability-threshold 5e-4 --out table4_profile_0.5mm > table4_profile_0.5mm.stdout 2> table4_profile_0.5mm.stderr; fi
+# 6. Figure 2's map on the bogie with flange friction (P1, Cy = 0, 1e3, 1e4, 1e5; 20..60 m/s).
+if step 6; then mkdir -p figure2; $B map --model bogie --output figure2/figure2_bogie.csv --plots figure2 > figure2/stdout.txt; fi
+# 7. The profile d*'s of P1 (linear stability, and the grid test 20..64 m/s at the grid's
+#    0.5 mm threshold: the amplitude of its tread limit cycle against speed).
+if step 7; then
+D=$(dstar table4_profile P1)
+$B stability --model bogie --geometry profile --damping $D --speeds lin:5:100:96 --json > stability_profile_dstar_P1.json
+$B critical-speed --model bogie --method grid --damping $D --v-min 20 --v-max 66 --step 4 --json --output critical_grid_profile_dstar_P1.csv > critical_grid_profile_dstar_P1.json
+fi
 echo done
