@@ -38,7 +38,9 @@ if step 6; then mkdir -p figure2; $B map --model bogie --output figure2/figure2_
 #    0.5 mm threshold: the amplitude of its tread limit cycle against speed).
 if step 7; then
 D=$(dstar table4_profile P1)
-$B stability --model bogie --geometry profile --damping $D --speeds lin:5:100:96 --json > stability_profile_dstar_P1.json
+for P in P1 P2 P3 P4 P5; do
+  $B stability --model bogie --geometry profile --damping $(dstar table4_profile $P) --speeds lin:5:100:96 --json > stability_profile_dstar_$P.json
+done
 $B critical-speed --model bogie --method grid --damping $D --v-min 20 --v-max 66 --step 4 --json --output critical_grid_profile_dstar_P1.csv > critical_grid_profile_dstar_P1.json
 fi
 echo done
