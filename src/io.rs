@@ -343,6 +343,16 @@ fn test_fail_hook(target: &Path) -> std::io::Result<()> {
 /// The largest profile file read (bytes): a profile of a few thousand points is some
 /// 100 kB; anything over this is not a profile (`/dev/zero`, a wrong file).
 pub const PROFILE_BYTES_MAX: u64 = 16 << 20;
+/// The largest parameter file (`--config`) read: a few kB is usual.
+pub const CONFIG_BYTES_MAX: u64 = 16 << 20;
+/// The largest `optimize` checkpoint read: the largest population's fronts, history and
+/// optimiser state over five scenarios take some tens of MB.
+pub const CHECKPOINT_BYTES_MAX: u64 = 256 << 20;
+/// The largest `batch --input` read: some 5 million rows of candidates (split a larger
+/// batch into several files, or into shards of a study).
+pub const BATCH_BYTES_MAX: u64 = 256 << 20;
+/// The largest study file `merge` reads: about 10 million rows.
+pub const STUDY_BYTES_MAX: u64 = 1 << 30;
 
 /// Reads the text file `path`, refusing one longer than `max` bytes (a device such as
 /// `/dev/zero` or a wrong file would otherwise fill the memory), naming the limit.

@@ -125,42 +125,61 @@ pub fn check_lockstep(cands: &[Candidate]) -> Result<(), SimError> {
     let first = cands.first().ok_or(SimError::Empty)?;
     let p0 = &first.params;
     for c in cands {
-        let p = &c.params;
-        if Arc::ptr_eq(p, p0) {
+        if Arc::ptr_eq(&c.params, p0) {
             continue;
         }
-        let same = |field: &'static str, a: String, b: String| {
-            if a == b {
-                Ok(())
-            } else {
-                Err(SimError::Mismatch { field, a, b })
-            }
-        };
-        same("integration.dt", p0.integration.dt.to_string(), p.integration.dt.to_string())?;
-        same(
-            "integration.record_interval",
-            p0.integration.record_interval.to_string(),
-            p.integration.record_interval.to_string(),
-        )?;
-        same("contact.grid_nx", p0.contact.grid_nx.to_string(), p.contact.grid_nx.to_string())?;
-        same("contact.grid_ny", p0.contact.grid_ny.to_string(), p.contact.grid_ny.to_string())?;
-        same("contact.bound", format!("{:?}", p0.contact.bound), format!("{:?}", p.contact.bound))?;
-        same("safety", format!("{:?}", p0.safety), format!("{:?}", p.safety))?;
-        same("vehicle.model", p0.vehicle.model.name().into(), p.vehicle.model.name().into())?;
-        // One contact table per batch: the profile geometry and its elastic constants.
-        let geometry = |p: &crate::params::Params| {
-            let c = &p.contact;
-            match c.geometry {
-                crate::params::Geometry::Profile => format!("profile ({:?})", sim::setup::pair_source(p)),
-                g => format!("{g:?}").to_lowercase(),
-            }
-        };
-        let (g0, g) = (geometry(p0), geometry(p));
-        if (g0.starts_with("profile") || g.starts_with("profile")) && g0 != g {
-            return Err(SimError::Mismatch { field: "contact.geometry", a: g0, b: g });
+        if let Some((field, a, b)) = lockstep_mismatch(p0, &c.params) {
+            return Err(SimError::Mismatch { field, a, b });
         }
     }
     Ok(())
+}
+
+/// The first setting that two candidates' parameters of one batch must share and do not
+/// (the field, its value in `p0`, in `p`): the step, the record interval, the FASTSIM
+/// grid and bound, the Γs pipeline, the vehicle model and, for the profile geometry, its
+/// contact table (the profiles and elastic constants).
+pub fn lockstep_mismatch(
+    p0: &crate::params::Params,
+    p: &crate::params::Params,
+) -> Option<(&'static str, String, String)> {
+    let same = |field: &'static str, a: String, b: String| (a != b).then_some((field, a, b));
+    let geometry = |p: &crate::params::Params| match p.contact.geometry {
+        crate::params::Geometry::Profile => "profile".to_string(),
+        g => format!("{g:?}").to_lowercase(),
+    };
+    let (g0, g) = (geometry(p0), geometry(p));
+    let table = |p: &crate::params::Params| format!("{:?}", sim::setup::pair_source(p));
+    same("integration.dt", p0.integration.dt.to_string(), p.integration.dt.to_string())
+        .or_else(|| {
+            same(
+                "integration.record_interval",
+                p0.integration.record_interval.to_string(),
+                p.integration.record_interval.to_string(),
+            )
+        })
+        .or_else(|| same("contact.grid_nx", p0.contact.grid_nx.to_string(), p.contact.grid_nx.to_string()))
+        .or_else(|| same("contact.grid_ny", p0.contact.grid_ny.to_string(), p.contact.grid_ny.to_string()))
+        .or_else(|| same("contact.bound", format!("{:?}", p0.contact.bound), format!("{:?}", p.contact.bound)))
+        .or_else(|| same("safety", format!("{:?}", p0.safety), format!("{:?}", p.safety)))
+        .or_else(|| same("vehicle.model", p0.vehicle.model.name().into(), p.vehicle.model.name().into()))
+        // One contact table per batch: the profile geometry, its profiles and constants.
+        .or_else(|| {
+            if g0 != g && (g0 == "profile" || g == "profile") {
+                Some(("contact.geometry", g0.clone(), g.clone()))
+            } else {
+                None
+            }
+        })
+        .or_else(|| {
+            (g0 == "profile" && table(p0) != table(p)).then(|| {
+                (
+                    "profiles",
+                    "one profile pair and elastic constants".into(),
+                    "another ([profiles] or contact.* differ)".into(),
+                )
+            })
+        })
 }
 
 /// Lays `cands` out for lane width `width`, taking track realisations from `cache`.

@@ -146,24 +146,10 @@ pub fn parse_rows(
         c.validate().map_err(|e| usage(format!("line {ln}: {e}")))?;
         // One batch runs in lockstep: these settings must agree on every row.
         if let Some(first) = cands.first() {
-            let (a, b) = (&first.params, &c.params);
-            for (field, x, y) in [
-                ("integration.dt", a.integration.dt.to_string(), b.integration.dt.to_string()),
-                (
-                    "integration.record_interval",
-                    a.integration.record_interval.to_string(),
-                    b.integration.record_interval.to_string(),
-                ),
-                ("contact.grid_nx", a.contact.grid_nx.to_string(), b.contact.grid_nx.to_string()),
-                ("contact.grid_ny", a.contact.grid_ny.to_string(), b.contact.grid_ny.to_string()),
-                ("contact.bound", format!("{:?}", a.contact.bound), format!("{:?}", b.contact.bound)),
-                ("safety", format!("{:?}", a.safety), format!("{:?}", b.safety)),
-            ] {
-                if x != y {
-                    return Err(usage(format!(
-                        "line {ln}: `{field}` = {y}, but the first row has {x}: the rows of one batch run in lockstep and must share it"
-                    )));
-                }
+            if let Some((field, x, y)) = crate::batch::build::lockstep_mismatch(&first.params, &c.params) {
+                return Err(usage(format!(
+                    "line {ln}: `{field}` = {y}, but the first row has {x}: the rows of one batch run in lockstep and must share it"
+                )));
             }
         }
         rows.push(fields);
@@ -179,7 +165,7 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let base = Arc::new(a.run.params()?);
     let mut evaluator = a.exec.evaluator(Backend::Simd)?;
     let backend = evaluator.backend();
-    let text = std::fs::read_to_string(&a.input)
+    let text = crate::io::read_to_string_capped(&a.input, crate::io::BATCH_BYTES_MAX)
         .map_err(|e| usage(format!("--input: cannot read {}: {e}", a.input.display())))?;
     let (cols, rows, cands) = parse_candidates(&text, &base)?;
     if let Some(p) = &a.output {

@@ -40,7 +40,8 @@ pub fn run(a: MergeArgs) -> anyhow::Result<()> {
         .par_iter()
         .map(|p| {
             let name = p.display().to_string();
-            let text = std::fs::read_to_string(p).map_err(|e| usage(format!("cannot read {name}: {e}")))?;
+            let text = crate::io::read_to_string_capped(p, crate::io::STUDY_BYTES_MAX)
+                .map_err(|e| usage(format!("cannot read {name}: {e}")))?;
             let f = record::parse_study_file(&name, &text).map_err(cli_err)?;
             Ok((name, f))
         })

@@ -48,10 +48,10 @@ pub fn check_settings(s: &OptimizeSettings, p: &Params, origin: Origin) -> anyho
         return bad("--scenario", "scenarios", "[]".into(), "at least one scenario".into());
     }
     if let Some(legs) = &s.route {
-        crate::design::ensemble::check_route(legs).map_err(|e| usage(format!("{}: {e}", n("--route", "route"))))?;
         for l in legs {
             p.scenario(&l.scenario).map_err(|e| usage(format!("{}: {e}", n("--route", "route"))))?;
         }
+        crate::design::ensemble::check_route(legs).map_err(|e| usage(format!("{}: {e}", n("--route", "route"))))?;
         let names: Vec<&str> = legs.iter().map(|l| l.scenario.as_str()).chain([ROUTE_ENTRY]).collect();
         if s.scenarios.iter().map(String::as_str).ne(names.iter().copied()) {
             return bad("--route", "scenarios", format!("{:?}", s.scenarios), format!("{names:?} for this route"));

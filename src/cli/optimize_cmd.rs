@@ -117,8 +117,8 @@ const RESUME_SAFE: [&str; 1] = ["threads"];
 /// Reads and validates the checkpoint of `dir` as strictly as the command line.
 pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
     let path = dir.join(CHECKPOINT);
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| usage(format!("--resume: cannot read {}: {e}", path.display())))?;
+    let text = crate::io::read_to_string_capped(&path, crate::io::CHECKPOINT_BYTES_MAX)
+        .map_err(|e| usage(format!("--resume: cannot read {}: {e}", path.display())))?;
     let ck: Checkpoint = serde_json::from_str(&text)
         .map_err(|e| usage(format!("--resume: {} is not a checkpoint: {e}", path.display())))?;
     if ck.version != crate::design::procedure::CHECKPOINT_VERSION {

@@ -99,10 +99,50 @@ pub fn cli_err(e: StudyError) -> anyhow::Error {
 }
 
 /// Where a study's rows go: an atomic file (format from its name) or standard output
-/// (JSON with `--json`, CSV otherwise).
+/// (JSON with `--json`, CSV otherwise). A reader that closes standard output early (`|
+/// head`) ends the output quietly, as every command's standard output does
+/// (`io::print_stdout`): the rest is discarded and the command exits 0.
 pub enum Sink {
     File(crate::io::OutputFile),
-    Stdout(BufWriter<std::io::Stdout>),
+    Stdout(QuietStdout),
+}
+
+/// Buffered standard output that drops everything after the reader has gone.
+pub struct QuietStdout {
+    out: BufWriter<std::io::Stdout>,
+    closed: bool,
+}
+
+impl QuietStdout {
+    fn new() -> QuietStdout {
+        QuietStdout { out: BufWriter::new(std::io::stdout()), closed: false }
+    }
+    fn quiet<T>(&mut self, r: std::io::Result<T>, ok: T) -> std::io::Result<T> {
+        match r {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                self.closed = true;
+                Ok(ok)
+            }
+            r => r,
+        }
+    }
+}
+
+impl Write for QuietStdout {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.closed {
+            return Ok(buf.len());
+        }
+        let r = self.out.write(buf);
+        self.quiet(r, buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.closed {
+            return Ok(());
+        }
+        let r = self.out.flush();
+        self.quiet(r, ())
+    }
 }
 
 impl Sink {
@@ -114,10 +154,7 @@ impl Sink {
                 crate::io::check_writable(p, "--output")?;
                 (study::Format::of_path(p), Sink::File(crate::io::OutputFile::create(p)?))
             }
-            None => (
-                if json { study::Format::Json } else { study::Format::Csv },
-                Sink::Stdout(BufWriter::new(std::io::stdout())),
-            ),
+            None => (if json { study::Format::Json } else { study::Format::Csv }, Sink::Stdout(QuietStdout::new())),
         })
     }
     /// Renames the file into place (or flushes standard output).

@@ -71,8 +71,13 @@ pub struct RouteLeg {
     pub weight: f64,
 }
 
-/// Parses `P1:3,P5:1` (weights > 0, finite; a scenario at most once; names checked by
-/// the caller against the parameters).
+/// The largest weight of a route leg: weights are relative (P1:3,P5:1), and a weight
+/// beyond this would overflow the weighted wear (1e308 × Γw).
+pub const MAX_ROUTE_WEIGHT: f64 = 1e6;
+
+/// Parses `P1:3,P5:1` (weights > 0, finite, at most [`MAX_ROUTE_WEIGHT`]; a scenario at
+/// most once). The names and their count ([`check_route`]) are checked by the caller
+/// against the parameters, the names first.
 pub fn parse_route(s: &str) -> Result<Vec<RouteLeg>, String> {
     let mut legs: Vec<RouteLeg> = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -81,22 +86,32 @@ pub fn parse_route(s: &str) -> Result<Vec<RouteLeg>, String> {
         let weight: f64 = w.trim().parse().map_err(|_| format!("weight `{w}` of {name} is not a number"))?;
         legs.push(RouteLeg { scenario: name.trim().to_string(), weight });
     }
-    check_route(&legs)?;
+    check_legs(&legs)?;
     Ok(legs)
 }
 
-/// What makes a route, from the command line or a checkpoint: at least two legs, each
-/// scenario once, weights finite and > 0 (the names are checked against the parameters
-/// by the caller).
-pub fn check_route(legs: &[RouteLeg]) -> Result<(), String> {
+/// Each leg's weight (finite, > 0, at most [`MAX_ROUTE_WEIGHT`]) and each scenario once.
+fn check_legs(legs: &[RouteLeg]) -> Result<(), String> {
     for (k, l) in legs.iter().enumerate() {
-        if !(l.weight > 0.0 && l.weight.is_finite()) {
-            return Err(format!("weight {} of {} is not allowed: weights are finite and > 0", l.weight, l.scenario));
+        if !(l.weight > 0.0 && l.weight <= MAX_ROUTE_WEIGHT) {
+            return Err(format!(
+                "weight {} of {} is not allowed: weights are relative, > 0 and at most {MAX_ROUTE_WEIGHT:e}",
+                if l.weight.abs() >= 1e6 { format!("{:e}", l.weight) } else { crate::params::fmt_num(l.weight) },
+                l.scenario
+            ));
         }
         if legs[..k].iter().any(|o| o.scenario == l.scenario) {
             return Err(format!("{} appears twice", l.scenario));
         }
     }
+    Ok(())
+}
+
+/// What makes a route, from the command line or a checkpoint: at least two legs, each
+/// scenario once, weights as [`parse_route`] takes them (the names are checked against
+/// the parameters by the caller, before this).
+pub fn check_route(legs: &[RouteLeg]) -> Result<(), String> {
+    check_legs(legs)?;
     if legs.len() < 2 {
         let names: Vec<&str> = legs.iter().map(|l| l.scenario.as_str()).collect();
         return Err(format!(
@@ -267,8 +282,10 @@ mod tests {
             r,
             vec![RouteLeg { scenario: "P1".into(), weight: 3.0 }, RouteLeg { scenario: "P5".into(), weight: 1.0 }]
         );
+        let one = parse_route("P1:3").unwrap();
+        assert!(check_route(&one).unwrap_err().contains("at least two"));
         for (bad, why) in [
-            ("P1:3", "at least two"),
+            ("P1:1e308,P2:1e308", "at most 1e6"),
             ("P1:3,P1:2", "twice"),
             ("P1:0,P2:1", "> 0"),
             ("P1:x,P2:1", "not a number"),

@@ -518,7 +518,7 @@ impl Params {
         match path {
             None => Ok(Params::defaults()),
             Some(p) => {
-                let text = std::fs::read_to_string(p)
+                let text = crate::io::read_to_string_capped(p, crate::io::CONFIG_BYTES_MAX)
                     .map_err(|e| ParamError::Io { path: p.display().to_string(), message: e.to_string() })?;
                 Params::from_override(&text, &p.display().to_string())
             }

@@ -322,8 +322,18 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
                     r.get("input")
                         .and_then(|inp| inp.get(c))
                         .and_then(|x| x.as_str())
-                        .map(str::to_string)
                         .ok_or_else(|| bad(format!("result {i}: input `{c}` is missing")))
+                        .and_then(|v| {
+                            // A study's rows are comma-separated lines (unquoted, so that
+                            // `merge` copies them): a comma or line break would split one.
+                            if v.contains([',', '\n', '\r']) {
+                                Err(bad(format!(
+                                    "result {i}: input `{c}` = {v:?} holds a comma or a line break, which no study value has"
+                                )))
+                            } else {
+                                Ok(v.to_string())
+                            }
+                        })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
             let status = r

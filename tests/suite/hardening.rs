@@ -905,3 +905,111 @@ fn study_outputs_follow_links_stream_into_fifos_keep_modes_and_refuse_early() {
         assert!(temporaries(&sub).is_empty(), "{name}: {:?}", temporaries(&sub));
     }
 }
+
+// ---- issue 21, second pass (tenth session): capped reads, quiet study pipes, named
+// lockstep mismatches, route weights and names, study values with commas ----
+
+/// Before: `--config`, `batch --input` and a checkpoint naming `/dev/zero` read until the
+/// memory ran out ("out of memory" after some GB). Now each read stops at its cap
+/// (`io::CONFIG_BYTES_MAX`, `BATCH_BYTES_MAX`, `CHECKPOINT_BYTES_MAX`) with exit 2, naming
+/// the file and the limit.
+#[test]
+fn reads_of_devices_and_huge_files_stop_at_their_caps() {
+    if !Path::new("/dev/zero").exists() {
+        return;
+    }
+    let limit = Duration::from_secs(30);
+    assert_user_error(&["simulate", "--config", "/dev/zero"], &["/dev/zero", "longer than"], limit);
+    assert_user_error(&["batch", "--input", "/dev/zero"], &["/dev/zero", "longer than"], limit);
+    let d = tmpdir("zero-checkpoint");
+    std::os::unix::fs::symlink("/dev/zero", d.join("checkpoint.json")).unwrap();
+    assert_user_error(&["optimize", "--resume", s(&d)], &["--resume", "longer than"], limit);
+}
+
+/// Before: `map | head -1` and `merge | head -1` ended with "Broken pipe (os error 32)",
+/// exit 1, where every other command ends quietly. Now they exit 0 without a message.
+#[test]
+fn a_closed_pipe_ends_map_and_merge_quietly() {
+    let d = tmpdir("study-pipes");
+    let shard = d.join("all.csv");
+    let map = format!("map --cy 0,1e3,1e4,1e5 --speed 20,30,40,50,60 --irregularity ideal --length 5 --run-in 0");
+    let o = Command::new(bin()).args(map.split(' ')).args(["--output", s(&shard)]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for cmd in [map.clone(), format!("merge {}", s(&shard))] {
+        let (err, rc) = (d.join("err"), d.join("rc"));
+        let script = format!("( {} {cmd} 2>{}; echo $? >{} ) | head -c 1 >/dev/null", bin(), s(&err), s(&rc));
+        let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+        assert!(o.status.success());
+        let e = std::fs::read_to_string(&err).unwrap();
+        assert_eq!(std::fs::read_to_string(&rc).unwrap().trim(), "0", "{cmd}: {e}");
+        assert!(!e.contains("Broken pipe") && !e.contains("panicked"), "{cmd}: {e}");
+    }
+}
+
+/// Before: a `batch` whose rows mixed `contact.geometry` paper and profile was refused
+/// without a line number and with a Rust `Debug` dump of the profile source. Now the
+/// message names the line and the field, and no internal value.
+#[test]
+fn a_batch_mixing_geometries_names_the_line() {
+    let d = tmpdir("mixed-geometry");
+    let input = d.join("in.csv");
+    std::fs::write(
+        &input,
+        "scenario,cx,cy,cz,speed,seed,contact.geometry\nP1,1e5,1e3,1e5,20,1,paper\nP1,1e5,1e3,1e5,20,1,profile\n",
+    )
+    .unwrap();
+    let o = assert_user_error(
+        &["batch", "--input", s(&input), "--length", "5", "--run-in", "0"],
+        &["line 3", "contact.geometry", "profile", "paper"],
+        Duration::from_secs(30),
+    );
+    assert!(!stderr(&o).contains("PairSource"), "{}", stderr(&o));
+}
+
+/// Before: `--route P1:1e308,P2:1e308` ran and wrote NaN weighted wear with d* = d0, and
+/// `--route P9:1` complained about the count, not the name. Now weights are relative
+/// and capped (1e6) and the names are checked first.
+#[test]
+fn route_weights_are_bounded_and_names_checked_first() {
+    let d = tmpdir("route");
+    let out = d.join("o");
+    let limit = Duration::from_secs(30);
+    assert_user_error(
+        &["optimize", "--route", "P1:1e308,P2:1e308", "--out", s(&out)],
+        &["--route", "1e308", "1e6"],
+        limit,
+    );
+    let o = assert_user_error(&["optimize", "--route", "P9:1", "--out", s(&out)], &["--route", "P9"], limit);
+    assert!(!stderr(&o).contains("at least two"), "{}", stderr(&o));
+}
+
+/// Before: a JSON shard whose input held a comma merged into a CSV that `merge` then
+/// refused ("21 fields, the study has 20"). Now the JSON shard is refused, naming the
+/// value.
+#[test]
+fn a_study_value_with_a_comma_is_refused() {
+    let d = tmpdir("comma");
+    let shard = d.join("s.json");
+    let o = Command::new(bin())
+        .args([
+            "map",
+            "--cy",
+            "0",
+            "--speed",
+            "20",
+            "--irregularity",
+            "ideal",
+            "--length",
+            "5",
+            "--run-in",
+            "0",
+            "--output",
+            s(&shard),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&shard).unwrap().replace("\"ideal\"", "\"low,x\"");
+    std::fs::write(&shard, text).unwrap();
+    assert_user_error(&["merge", s(&shard)], &["low,x", "comma"], Duration::from_secs(30));
+}

@@ -113,9 +113,11 @@ fn the_library_modules_import_each_other_without_cycles() {
             }
         }
     }
+    // `io` (output files, capped reads) is the bottom layer; `params` sits on it alone.
+    assert!(top_edges.get("io").is_none_or(|e| e.is_empty()), "io is the bottom layer: {:?}", top_edges["io"]);
     assert!(
-        top_edges.get("params").is_none_or(|e| e.is_empty()),
-        "params is the bottom layer: {:?}",
+        top_edges.get("params").is_none_or(|e| e.iter().all(|m| m == "io")),
+        "params imports only io: {:?}",
         top_edges["params"]
     );
     assert!(top_edges["cli"].contains("batch"), "the graph was read (cli uses batch)");
