@@ -176,6 +176,11 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
         crate::io::check_writable(&dir.join(f), flag)?;
     }
     let ck_path = dir.join(CHECKPOINT);
+    // A new run's checkpoint before any work, so that a run killed before its first
+    // generation ends is resumable too (`--resume` starts it from the beginning).
+    if flag == "--out" {
+        write_atomic(&ck_path, serde_json::to_string(&ck)?.as_bytes())?;
+    }
     // One progress bar per scenario: they run in lockstep.
     let multi = indicatif::MultiProgress::new();
     let style = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} gen  {msg}")

@@ -1013,3 +1013,30 @@ fn a_study_value_with_a_comma_is_refused() {
     std::fs::write(&shard, text).unwrap();
     assert_user_error(&["merge", s(&shard)], &["low,x", "comma"], Duration::from_secs(30));
 }
+
+/// Before: a run killed before its first checkpoint (the first ~50 ms: the parameters,
+/// the tables, the first generation) left a folder that `--resume` refused ("cannot read
+/// checkpoint.json"). Now a new run writes its checkpoint before any work: killed right
+/// after that write, the run resumes from the beginning to the bytes of an uninterrupted
+/// one.
+#[test]
+fn a_run_killed_before_its_first_generation_resumes() {
+    let d = tmpdir("first-checkpoint");
+    let (a, b) = (d.join("A"), d.join("B"));
+    let o = run(&strs(&opt_args(&a)));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o =
+        run_env(&strs(&opt_args(&b)), &[("BOGIEOPT_TEST_ABORT_AFTER", "checkpoint.json#1")], Duration::from_secs(120))
+            .unwrap();
+    assert!(!o.status.success(), "the hook aborts the run");
+    let ck: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint.json")).unwrap()).unwrap();
+    assert!(
+        ck["scenarios"][0]["result"].is_null() && ck["scenarios"][0]["trials"].as_array().is_none_or(|t| t.is_empty())
+    );
+    let o = run(&["optimize", "--resume", s(&b)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["summary.json", "front.csv", "table4.md"] {
+        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
+}
