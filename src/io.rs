@@ -66,6 +66,14 @@ fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
 
 /// What writing `path` will do (see the module documentation); errors name the path.
 pub fn destination(path: &Path) -> anyhow::Result<Destination> {
+    // What the kernel reaches through the path first: a fifo, device or socket is written
+    // through the path itself. `/dev/stdout` into a pipe is `/proc/self/fd/1`, a link to
+    // `pipe:[N]`, which names no file that `resolve_links` could follow.
+    if let Ok(m) = std::fs::metadata(path) {
+        if !m.is_dir() && !m.is_file() {
+            return Ok(Destination::Stream(path.to_path_buf()));
+        }
+    }
     let target = resolve_links(path).map_err(|e| usage(format!("{}: cannot resolve the link: {e}", path.display())))?;
     match std::fs::metadata(&target) {
         Ok(m) if m.is_dir() => Err(usage(format!("{} is a folder, not a file", path.display()))),

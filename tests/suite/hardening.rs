@@ -1040,3 +1040,27 @@ fn a_run_killed_before_its_first_generation_resumes() {
         assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
 }
+
+/// Before: `--output /dev/stdout` into a pipe was refused ("cannot write /dev/stdout: No
+/// such file or directory … /proc/self/fd/.bogieopt-pipe:[N]….tmp"): the link was followed
+/// by name to `pipe:[N]`. Now it streams into the pipe, for every command that writes a
+/// study, a batch or a table.
+#[test]
+fn output_to_dev_stdout_streams_into_a_pipe() {
+    if !Path::new("/dev/stdout").exists() {
+        return;
+    }
+    let d = tmpdir("dev-stdout");
+    let input = d.join("one.csv");
+    std::fs::write(&input, ONE_ROW).unwrap();
+    for cmd in [
+        "map --cy 0 --speed 20 --irregularity ideal --length 5 --run-in 0 --output /dev/stdout".to_string(),
+        format!("batch --input {} --length 5 --run-in 0 --output /dev/stdout", s(&input)),
+        "geometry --table /dev/stdout".to_string(),
+    ] {
+        let script = format!("{} {cmd} | wc -c", bin());
+        let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+        let bytes: u64 = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+        assert!(o.status.success() && bytes > 10, "{cmd}: {bytes} bytes; {}", stderr(&o));
+    }
+}
