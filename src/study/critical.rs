@@ -173,7 +173,16 @@ pub fn run_params(spec: &CriticalSpec, base: &Params) -> Result<Params, StudyErr
         threshold: spec.threshold,
     };
     let p = probe.params(base);
-    p.validate().map_err(SimError::from)?;
+    // The probe's track is --settle then --window: a size limit met through them names
+    // them, not the parameter they set.
+    p.validate().map_err(|e| match size_limit(&e) {
+        true => StudyError::Invalid {
+            flag: "--window".into(),
+            value: crate::params::fmt_num(spec.window),
+            allowed: format!("a --settle + --window whose run the limits allow ({e})"),
+        },
+        false => SimError::from(e).into(),
+    })?;
     p.scenario(&spec.scenario).map_err(|_| {
         let names: Vec<&str> = p.scenario.iter().map(|s| s.name.as_str()).collect();
         StudyError::Invalid { flag: "--scenario".into(), value: spec.scenario.clone(), allowed: names.join(", ") }
@@ -283,16 +292,16 @@ pub fn ramp_candidate(spec: &CriticalSpec, ramp: &RampSpec, base: &Params) -> Re
     p.track.length = spec.settle + spec.v_max * t_ramp;
     p.integration.speed_ramp = -ramp.deceleration;
     p.integration.ramp_start = spec.settle;
-    p.validate().map_err(SimError::from)?;
     let mut c = Candidate::new(Arc::new(p), &spec.scenario)?;
     c.speed = spec.v_max;
     if let Some(d) = spec.dampers {
         c.dampers = d;
     }
     // The run is counted at v_max, so a slow ramp meets the run limits (steps, track table
-    // nodes) through the track length: say which setting makes the run that long.
-    c.validate().map_err(|e| match e {
-        SimError::Param(e) => StudyError::Invalid {
+    // nodes, safety samples) through the track length: say which setting makes the run
+    // that long. Any other bad value (a damper) is named as it is.
+    c.params.validate().map_err(SimError::from).and_then(|_| c.validate()).map_err(|e| match e {
+        SimError::Param(e) if size_limit(&e) => StudyError::Invalid {
             flag: "--ramp".into(),
             value: ramp.deceleration.to_string(),
             allowed: format!(
@@ -307,6 +316,23 @@ pub fn ramp_candidate(spec: &CriticalSpec, ramp: &RampSpec, base: &Params) -> Re
         e => e.into(),
     })?;
     Ok(c)
+}
+
+/// Whether `e` is a run-size limit (`params::limits`: steps, table nodes, safety samples,
+/// memory) rather than a bad value of a field.
+fn size_limit(e: &crate::params::ParamError) -> bool {
+    match e {
+        crate::params::ParamError::Invalid { field, .. } => matches!(
+            field.as_str(),
+            "steps per run"
+                | "track.table_spacing"
+                | "track.lateral_spacing"
+                | "track.length / safety.sample_spacing"
+                | "safety.mean_length"
+                | "batch memory"
+        ),
+        _ => false,
+    }
 }
 
 /// The nonlinear critical speed by GENSYS's method: a run from a disturbed state at

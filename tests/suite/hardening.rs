@@ -1064,3 +1064,18 @@ fn output_to_dev_stdout_streams_into_a_pipe() {
         assert!(o.status.success() && bytes > 10, "{cmd}: {bytes} bytes; {}", stderr(&o));
     }
 }
+
+/// Before: `critical-speed --damping 1e300,…` was blamed on `--ramp`, and `--ramp 1e-12`
+/// or `--method grid --window 1e12` named the internal `track.length /
+/// safety.sample_spacing`. Now a bad damper names the damper, and a run too long names
+/// the flag that made it so.
+#[test]
+fn critical_speed_names_the_setting_at_fault() {
+    let limit = Duration::from_secs(30);
+    let o = assert_user_error(&["critical-speed", "--damping", "1e300,1e300,1e300"], &["damping.cx"], limit);
+    assert!(!stderr(&o).contains("--ramp"), "{}", stderr(&o));
+    let o = assert_user_error(&["critical-speed", "--ramp", "1e-12"], &["--ramp", "raise --ramp"], limit);
+    assert!(stderr(&o).starts_with("error: --ramp"), "{}", stderr(&o));
+    let o = assert_user_error(&["critical-speed", "--method", "grid", "--window", "1e12"], &["--window"], limit);
+    assert!(stderr(&o).starts_with("error: --window"), "{}", stderr(&o));
+}
