@@ -128,6 +128,14 @@ pub struct BogieState<L: Lane> {
     pub wheelsets: [State<L>; 2],
 }
 
+/// What a batch's step loop integrates: the bogie's bodies or the first wheelset alone,
+/// and the dampers' Maxwell states or not (both uniform over a batch: `layout::Batch`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shape {
+    pub bogie: bool,
+    pub maxwell: bool,
+}
+
 /// Coordinates of the whole bogie: 5 of the frame and 5 per wheelset.
 pub const BOGIE_COORDINATES: usize = 15;
 
@@ -151,32 +159,39 @@ impl<L: Lane> BogieState<L> {
     }
 
     /// `self + h · d` over the bodies the model has: all three in the bogie, the first
-    /// wheelset alone otherwise (the rest copied from `self`).
+    /// wheelset alone otherwise (the rest copied from `self`); the dampers' states only
+    /// where the batch has Maxwell dampers.
     #[inline(always)]
-    pub fn axpy_bodies(&self, h: L, d: &BogieState<L>, bogie: bool) -> BogieState<L> {
-        if bogie {
-            return self.axpy(h, d);
-        }
+    pub fn axpy_bodies(&self, h: L, d: &BogieState<L>, shape: Shape) -> BogieState<L> {
         let mut r = *self;
-        r.wheelsets[0] = self.wheelsets[0].axpy(h, &d.wheelsets[0]);
+        r.wheelsets[0] = self.wheelsets[0].axpy_with(h, &d.wheelsets[0], shape.maxwell);
+        if shape.bogie {
+            r.wheelsets[1] = self.wheelsets[1].axpy_with(h, &d.wheelsets[1], shape.maxwell);
+            for i in 0..5 {
+                r.frame_q[i] = self.frame_q[i] + h * d.frame_q[i];
+                r.frame_v[i] = self.frame_v[i] + h * d.frame_v[i];
+            }
+        }
         r
     }
 
     /// `self += w · d` over the bodies the model has (see [`BogieState::axpy_bodies`]).
     #[inline(always)]
-    pub fn add_scaled(&mut self, w: L, d: &BogieState<L>, bogie: bool) {
+    pub fn add_scaled(&mut self, w: L, d: &BogieState<L>, shape: Shape) {
         let add = |a: &mut [L; 5], b: &[L; 5]| {
             for i in 0..5 {
                 a[i] += w * b[i];
             }
         };
-        let bodies = if bogie { 2 } else { 1 };
+        let bodies = if shape.bogie { 2 } else { 1 };
         for j in 0..bodies {
             add(&mut self.wheelsets[j].q, &d.wheelsets[j].q);
             add(&mut self.wheelsets[j].v, &d.wheelsets[j].v);
-            add(&mut self.wheelsets[j].d, &d.wheelsets[j].d);
+            if shape.maxwell {
+                add(&mut self.wheelsets[j].d, &d.wheelsets[j].d);
+            }
         }
-        if bogie {
+        if shape.bogie {
             add(&mut self.frame_q, &d.frame_q);
             add(&mut self.frame_v, &d.frame_v);
         }
@@ -184,10 +199,10 @@ impl<L: Lane> BogieState<L> {
 
     /// Lanes whose every component (of the bodies the model has) is finite.
     #[inline(always)]
-    pub fn finite(&self, bogie: bool) -> L::Mask {
-        let mut m = self.wheelsets[0].finite();
-        if bogie {
-            m = L::and(m, self.wheelsets[1].finite());
+    pub fn finite(&self, shape: Shape) -> L::Mask {
+        let mut m = self.wheelsets[0].finite_with(shape.maxwell);
+        if shape.bogie {
+            m = L::and(m, self.wheelsets[1].finite_with(shape.maxwell));
             for i in 0..5 {
                 m = L::and(m, L::and(self.frame_q[i].is_finite(), self.frame_v[i].is_finite()));
             }
@@ -197,11 +212,11 @@ impl<L: Lane> BogieState<L> {
 
     /// Per-lane select of whole states (of the bodies the model has; the rest from `b`).
     #[inline(always)]
-    pub fn select(mask: L::Mask, a: &BogieState<L>, b: &BogieState<L>, bogie: bool) -> BogieState<L> {
+    pub fn select(mask: L::Mask, a: &BogieState<L>, b: &BogieState<L>, shape: Shape) -> BogieState<L> {
         let mut r = *b;
-        r.wheelsets[0] = State::select(mask, &a.wheelsets[0], &b.wheelsets[0]);
-        if bogie {
-            r.wheelsets[1] = State::select(mask, &a.wheelsets[1], &b.wheelsets[1]);
+        r.wheelsets[0] = State::select_with(mask, &a.wheelsets[0], &b.wheelsets[0], shape.maxwell);
+        if shape.bogie {
+            r.wheelsets[1] = State::select_with(mask, &a.wheelsets[1], &b.wheelsets[1], shape.maxwell);
             for i in 0..5 {
                 r.frame_q[i] = L::select(mask, a.frame_q[i], b.frame_q[i]);
                 r.frame_v[i] = L::select(mask, a.frame_v[i], b.frame_v[i]);

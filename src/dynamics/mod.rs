@@ -44,14 +44,26 @@ impl<L: Lane> State<L> {
         State { q: [L::zero(); 5], v: [L::zero(); 5], d: [L::zero(); 5] }
     }
 
-    /// `self + h · d` (d a derivative: d.q = rates, d.v = accelerations).
+    /// `self + h · d` (d a derivative: d.q = rates, d.v = accelerations, d.d the
+    /// dampers' rates).
     #[inline(always)]
     pub fn axpy(&self, h: L, d: &State<L>) -> State<L> {
+        self.axpy_with(h, d, true)
+    }
+
+    /// [`State::axpy`], the damper states only with `dampers` (otherwise copied: a model
+    /// without Maxwell dampers keeps them at 0).
+    #[inline(always)]
+    pub fn axpy_with(&self, h: L, d: &State<L>, dampers: bool) -> State<L> {
         let mut r = *self;
         for i in 0..5 {
             r.q[i] = self.q[i] + h * d.q[i];
             r.v[i] = self.v[i] + h * d.v[i];
-            r.d[i] = self.d[i] + h * d.d[i];
+        }
+        if dampers {
+            for i in 0..5 {
+                r.d[i] = self.d[i] + h * d.d[i];
+            }
         }
         r
     }
@@ -59,10 +71,20 @@ impl<L: Lane> State<L> {
     /// Lanes whose every component is finite.
     #[inline(always)]
     pub fn finite(&self) -> L::Mask {
+        self.finite_with(true)
+    }
+
+    /// [`State::finite`], the damper states only with `dampers`.
+    #[inline(always)]
+    pub fn finite_with(&self, dampers: bool) -> L::Mask {
         let mut m = L::mask_splat(true);
         for i in 0..5 {
             m = L::and(m, L::and(self.q[i].is_finite(), self.v[i].is_finite()));
-            m = L::and(m, self.d[i].is_finite());
+        }
+        if dampers {
+            for i in 0..5 {
+                m = L::and(m, self.d[i].is_finite());
+            }
         }
         m
     }
@@ -70,11 +92,21 @@ impl<L: Lane> State<L> {
     /// Per-lane select of whole states.
     #[inline(always)]
     pub fn select(m: L::Mask, a: &State<L>, b: &State<L>) -> State<L> {
+        State::select_with(m, a, b, true)
+    }
+
+    /// [`State::select`], the damper states only with `dampers` (otherwise `b`'s).
+    #[inline(always)]
+    pub fn select_with(m: L::Mask, a: &State<L>, b: &State<L>, dampers: bool) -> State<L> {
         let mut r = *b;
         for i in 0..5 {
             r.q[i] = L::select(m, a.q[i], b.q[i]);
             r.v[i] = L::select(m, a.v[i], b.v[i]);
-            r.d[i] = L::select(m, a.d[i], b.d[i]);
+        }
+        if dampers {
+            for i in 0..5 {
+                r.d[i] = L::select(m, a.d[i], b.d[i]);
+            }
         }
         r
     }

@@ -134,9 +134,17 @@ pub fn ground_suspension<L: Lane>(m: &ModelLanes<L>, st: &State<L>, sums: &mut [
 pub fn damper_sums<L: Lane>(m: &ModelLanes<L>, st: &State<L>, g: [L; 5]) -> ([L; 5], [L; 5]) {
     let zero = L::zero();
     let coeff = [m.cx2, m.cy2, m.cz2, m.cz2, m.cx2];
-    let rate = [m.maxwell_rate_x, m.maxwell_rate_y, m.maxwell_rate_z, m.maxwell_rate_z, m.maxwell_rate_x];
     let mut c = [zero; 5];
     let mut dd = [zero; 5];
+    // A uniform branch: without a Maxwell damper in the chunk, the rigid products alone.
+    let any = L::or(m.maxwell_rate_x.gt(zero), L::or(m.maxwell_rate_y.gt(zero), m.maxwell_rate_z.gt(zero)));
+    if !L::any(any) {
+        for k in 0..5 {
+            c[k] = coeff[k] * g[k];
+        }
+        return (c, dd);
+    }
+    let rate = [m.maxwell_rate_x, m.maxwell_rate_y, m.maxwell_rate_z, m.maxwell_rate_z, m.maxwell_rate_x];
     for k in 0..5 {
         let rigid = coeff[k] * g[k];
         let series = rate[k].gt(zero);

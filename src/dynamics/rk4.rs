@@ -6,7 +6,7 @@
 //! set, serves both, and the wheelset model's operations are those of its own right-hand
 //! side ([`super::rhs`]) in the same order, bit for bit.
 
-use super::bogie::{bogie_motion, BogieLanes, BogieState};
+use super::bogie::{bogie_motion, BogieLanes, BogieState, Shape};
 use super::rhs::{contact_sums, ground_suspension, wheelset_motion};
 use super::{Lookup, ModelLanes, Outputs, State, TrackSample};
 use crate::contact::fastsim::{Grid, Solver};
@@ -69,7 +69,7 @@ pub fn vehicle_rhs<L: Lane>(
 pub fn rk4_step<L: Lane>(
     m: &ModelLanes<L>,
     b: &BogieLanes<L>,
-    bogie: bool,
+    shape: Shape,
     grid: &Grid,
     lookups: &mut [Option<Lookup<'_, L>>; 2],
     st: &BogieState<L>,
@@ -85,17 +85,17 @@ pub fn rk4_step<L: Lane>(
     let mut first: Option<[Outputs<L>; 2]> = None;
     let mut k1 = BogieState::<L>::zero();
     for s in 0..4 {
-        let stage = if s == 0 { *st } else { st.axpy_bodies(L::splat(C[s] * dt), &k_prev, bogie) };
-        let (k, out) = vehicle_rhs(m, b, bogie, grid, lookups, track, C[s] * dt, &stage, solver);
+        let stage = if s == 0 { *st } else { st.axpy_bodies(L::splat(C[s] * dt), &k_prev, shape) };
+        let (k, out) = vehicle_rhs(m, b, shape.bogie, grid, lookups, track, C[s] * dt, &stage, solver);
         if s == 0 {
             first = Some(out);
             sum = k;
             k1 = k;
         } else {
-            sum.add_scaled(L::splat(W[s]), &k, bogie);
+            sum.add_scaled(L::splat(W[s]), &k, shape);
         }
         k_prev = k;
     }
-    let r = st.axpy_bodies(L::splat(dt / 6.0), &sum, bogie);
+    let r = st.axpy_bodies(L::splat(dt / 6.0), &sum, shape);
     (r, first.expect("stage 0 ran"), k1)
 }

@@ -145,6 +145,10 @@ pub struct Batch {
     /// the step loop runs both wheelsets and the frame, and each lane's records hold the
     /// leading wheelset's ΣY blocks followed by the trailing one's.
     pub bogie: bool,
+    /// Whether some lane has a damper with series stiffness (a Maxwell element): only then
+    /// does the step loop integrate the dampers' states (`dynamics::State::d`; a uniform
+    /// branch, so a batch of rigid dampers runs as before).
+    pub maxwell: bool,
     /// The `profile` geometry's contact table, shared by every lane (None: paper or
     /// conicity geometry). One per batch: `crate::batch::build` refuses a mix.
     pub profile: Option<std::sync::Arc<crate::dynamics::ProfileTable>>,
@@ -175,6 +179,10 @@ impl Batch {
             lanes.iter().all(|l| (l.model.wheelsets == 2.0) == bogie),
             "one vehicle model per batch (the batch builder refuses a mix)"
         );
+        let maxwell = lanes.iter().any(|l| {
+            let m = &l.model;
+            m.maxwell_rate_x > 0.0 || m.maxwell_rate_y > 0.0 || m.maxwell_rate_z > 0.0
+        });
         let mut model = vec![0.0; MODEL_FIELDS * padded];
         let mut initial = vec![0.0; INITIAL_ROWS * padded];
         for i in 0..padded {
@@ -218,6 +226,7 @@ impl Batch {
             safety,
             order,
             bogie,
+            maxwell,
             profile: None,
         }
     }

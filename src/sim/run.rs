@@ -78,6 +78,7 @@ pub fn run_steps<L: Lane>(
     assert!(base + w <= batch.padded && batch.width == w, "chunk beyond the batch or of another width");
     let (dt, record_every, grid, pad) = (batch.dt, batch.record_every, &batch.grid, batch.padded);
     let bogie = batch.bogie;
+    let shape = crate::dynamics::bogie::Shape { bogie, maxwell: batch.maxwell };
     let wheelsets = if bogie { 2 } else { 1 };
     let lookup = || batch.profile.as_deref().map(|t| t.lookup::<L>());
     let mut lookups = [lookup(), if bogie { lookup() } else { None }];
@@ -164,7 +165,7 @@ pub fn run_steps<L: Lane>(
         let t = n as f64 * dt;
         let mut track = ChunkTrack { batch, tables: &tables, speed: &speed, behind: &behind, t };
         let ms = if ramped { m.at_time(t) } else { m };
-        let (next, outs, k1) = rk4_step(&ms, &bl, bogie, grid, &mut lookups, &st, dt, &mut track, solver);
+        let (next, outs, k1) = rk4_step(&ms, &bl, shape, grid, &mut lookups, &st, dt, &mut track, solver);
         let in_window = L::and(active, L::and(nf.ge(n0), nf.lt(n1)));
         let lead = &st.wheelsets[0];
         if bogie {
@@ -208,7 +209,7 @@ pub fn run_steps<L: Lane>(
             );
             nadal = L::or(nadal, L::and(in_window, L::or(f[0].gt(m.nadal_limit), f[1].gt(m.nadal_limit))));
         }
-        let bad = L::and(active, L::or(L::not(next.finite(bogie)), L::or(derailed, nadal)));
+        let bad = L::and(active, L::or(L::not(next.finite(shape)), L::or(derailed, nadal)));
         if L::any(bad) {
             for l in 0..w {
                 if L::mask_extract(bad, l) {
@@ -241,7 +242,7 @@ pub fn run_steps<L: Lane>(
             }
         }
         let advance = L::and(active, L::not(bad));
-        st = BogieState::select(advance, &next, &st, bogie);
+        st = BogieState::select(advance, &next, &st, shape);
 
         if (n + 1) % record_every == 0 {
             let inv = 1.0 / record_every as f64;
