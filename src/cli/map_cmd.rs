@@ -95,6 +95,7 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
         ));
     }
     if let Some(dir) = &a.study.plots {
+        super::study_io::check_kept(n, "--plots", "every row, for the charts")?;
         crate::io::check_folder(dir, "--plots")?;
     }
     let (format, sink) = Sink::open(a.output.as_deref(), a.json)?;

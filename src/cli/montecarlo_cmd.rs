@@ -80,6 +80,11 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
     };
     let header = mc.header(shard);
     let n = shard.len_of(mc.realisations);
+    super::study_io::check_kept(
+        n,
+        "--realisations",
+        "Γw, Γc, Γs of every realisation, for the quantiles and --compare",
+    )?;
     // The chart folder and the whole-study rule are checked before any output is touched.
     if let Some(dir) = &a.study.plots {
         if shard != Shard::ALL {

@@ -98,6 +98,23 @@ pub fn cli_err(e: StudyError) -> anyhow::Error {
     }
 }
 
+/// The most points a command keeps in memory for its charts or statistics: a map with
+/// `--plots` keeps every row (about 200 B), a Monte Carlo shard every realisation's
+/// Γw, Γc, Γs (32 B). Larger studies split into `--shard`s (and the charts of a map are
+/// drawn by `merge --plots`, which reads the rows back).
+pub const MAX_KEPT_POINTS: u64 = 10_000_000;
+
+/// Refuses a study whose `points` (of a shard) would be kept in memory beyond
+/// [`MAX_KEPT_POINTS`], naming `flag`.
+pub fn check_kept(points: u64, flag: &str, why: &str) -> anyhow::Result<()> {
+    if points > MAX_KEPT_POINTS {
+        return Err(usage(format!(
+            "{flag}: {points} points would be kept in memory ({why}); at most {MAX_KEPT_POINTS:e} per run: split the study with --shard"
+        )));
+    }
+    Ok(())
+}
+
 /// Where a study's rows go: an atomic file (format from its name) or standard output
 /// (JSON with `--json`, CSV otherwise). A reader that closes standard output early (`|
 /// head`) ends the output quietly, as every command's standard output does

@@ -1079,3 +1079,41 @@ fn critical_speed_names_the_setting_at_fault() {
     let o = assert_user_error(&["critical-speed", "--method", "grid", "--window", "1e12"], &["--window"], limit);
     assert!(stderr(&o).starts_with("error: --window"), "{}", stderr(&o));
 }
+
+/// Before: `montecarlo --realisations 1e12` and a 3e10-point `map --plots` were accepted
+/// and kept every realisation's (every row's) numbers in memory until it ran out. Now a
+/// run that would keep more than 1e7 points is refused at once, naming the flag and the
+/// way out (`--shard`).
+#[test]
+fn studies_that_would_keep_too_many_points_are_refused_at_once() {
+    let d = tmpdir("kept");
+    let limit = Duration::from_secs(20);
+    assert_user_error(
+        &["montecarlo", "--realisations", "1000000000000", "--length", "5", "--run-in", "0"],
+        &["--realisations", "1000000000000", "--shard"],
+        limit,
+    );
+    let plots = d.join("plots");
+    assert_user_error(
+        &[
+            "map",
+            "--cx",
+            "lin:1e4:1e5:100000",
+            "--cy",
+            "lin:0:1e3:100000",
+            "--speed",
+            "20",
+            "--length",
+            "5",
+            "--run-in",
+            "0",
+            "--output",
+            "/dev/null",
+            "--plots",
+            s(&plots),
+        ],
+        &["--plots", "points would be kept", "--shard"],
+        limit,
+    );
+    assert!(!plots.exists(), "nothing made before the refusal");
+}
