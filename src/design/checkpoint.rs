@@ -51,5 +51,55 @@ pub fn check_consistent(ck: &Checkpoint) -> Result<(), String> {
             ));
         }
     }
+    check_results(ck)
+}
+
+/// The results a checkpoint carries (each trial's front and best member, each finished
+/// scenario's V* and d*): speeds within (0, 150] m/s, dampers three finite values within
+/// the parameters' bounds, so that an edited checkpoint cannot put them into
+/// `summary.json` and `front.csv`.
+fn check_results(ck: &Checkpoint) -> Result<(), String> {
+    let (lo, hi) = (ck.params.dampers.lower, ck.params.dampers.upper);
+    let speed_ok = |v: f64| v.is_finite() && v > 0.0 && v <= 150.0;
+    let dampers_ok = |d: &[f64]| d.len() == 3 && d.iter().all(|&c| c.is_finite() && c >= lo && c <= hi);
+    let damper_text = |d: &[f64]| d.iter().map(|c| format!("{c:e}")).collect::<Vec<_>>().join(", ");
+    for (k, sp) in ck.scenarios.iter().enumerate() {
+        let at = |what: &str| format!("scenarios[{k}] ({}).{what}", sp.name);
+        for (t, trial) in sp.trials.iter().enumerate() {
+            if !speed_ok(trial.speed) {
+                return Err(format!(
+                    "{} = {}: allowed 0 < speed <= 150 m/s",
+                    at(&format!("trials[{t}].speed")),
+                    trial.speed
+                ));
+            }
+            for (i, m) in trial.front.iter().chain(trial.best.iter()).enumerate() {
+                if !dampers_ok(&m.dampers) {
+                    return Err(format!(
+                        "{} = [{}]: allowed three dampers within dampers.lower..dampers.upper = {lo:e}..{hi:e} N s/m",
+                        at(&format!("trials[{t}] member {i}.dampers")),
+                        damper_text(&m.dampers)
+                    ));
+                }
+            }
+        }
+        let Some(r) = &sp.result else { continue };
+        for (what, v) in [("result.v_max", r.v_max), ("result.stable_at", r.stable_at)] {
+            if let Some(v) = v {
+                if !speed_ok(v) {
+                    return Err(format!("{} = {v}: allowed 0 < speed <= 150 m/s", at(what)));
+                }
+            }
+        }
+        if let Some(d) = &r.d_star {
+            if !dampers_ok(d) {
+                return Err(format!(
+                    "{} = [{}]: allowed three dampers within dampers.lower..dampers.upper = {lo:e}..{hi:e} N s/m",
+                    at("result.d_star"),
+                    damper_text(d)
+                ));
+            }
+        }
+    }
     Ok(())
 }

@@ -1117,3 +1117,32 @@ fn studies_that_would_keep_too_many_points_are_refused_at_once() {
     );
     assert!(!plots.exists(), "nothing made before the refusal");
 }
+
+/// Before: an edited checkpoint's results (`v_max = 1e9`, a d* damper of 1e300) passed
+/// into `summary.json` and `front.csv`; only the settings were checked. Now `--resume`
+/// refuses them before any file is written, naming the field.
+#[test]
+fn edited_checkpoint_results_are_refused_naming_the_field() {
+    let d = tmpdir("ckresults");
+    let dir = d.join("D");
+    let o = run(&strs(&opt_args(&dir)));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ck: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap()).unwrap();
+    assert!(ck["scenarios"][0]["result"].is_object());
+    type Edit = fn(&mut serde_json::Value);
+    let cases: Vec<(Edit, &[&str])> = vec![
+        (|v| v["scenarios"][0]["result"]["v_max"] = 1e9.into(), &["result.v_max", "1000000000"]),
+        (|v| v["scenarios"][0]["result"]["d_star"][2] = 1e300.into(), &["result.d_star", "1e300"]),
+        (|v| v["scenarios"][0]["result"]["d_star"][0] = (-7.0).into(), &["result.d_star", "-7e0"]),
+    ];
+    for (k, (edit, needles)) in cases.into_iter().enumerate() {
+        let copy = d.join(format!("edit{k}"));
+        std::fs::create_dir_all(&copy).unwrap();
+        let mut v = ck.clone();
+        edit(&mut v);
+        std::fs::write(copy.join("checkpoint.json"), serde_json::to_string(&v).unwrap()).unwrap();
+        assert_user_error(&["optimize", "--resume", s(&copy)], needles, Duration::from_secs(30));
+        assert!(!copy.join("summary.json").exists() && !copy.join("front.csv").exists());
+    }
+}
