@@ -310,11 +310,29 @@ pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
     Ok(n)
 }
 
+/// Whether the test hooks below are live: only in a program that turns them on
+/// ([`enable_test_hooks`]: `examples/hooked.rs`, the binary the hardening tests run for
+/// them), never in the shipped `bogieopt`, where a stray variable must not abort a run.
+static TEST_HOOKS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Turns the test hooks (`BOGIEOPT_TEST_ABORT_AFTER`, `BOGIEOPT_TEST_FAIL_WRITE`) on for
+/// this process.
+pub fn enable_test_hooks() {
+    TEST_HOOKS.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+fn test_hooks_on() -> bool {
+    TEST_HOOKS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Test hook: `BOGIEOPT_TEST_ABORT_AFTER=NAME[#K]` aborts the process right after the K-th
 /// (default first) write of a file called NAME (`NAME.tmp`: after its temporary is written,
 /// before the rename), as a kill at that moment would. Used by `tests/` only.
 fn test_hook(written: &Path) {
     static COUNTS: Mutex<Option<HashMap<String, usize>>> = Mutex::new(None);
+    if !test_hooks_on() {
+        return;
+    }
     let Ok(spec) = std::env::var("BOGIEOPT_TEST_ABORT_AFTER") else { return };
     let (name, k) = match spec.rsplit_once('#') {
         Some((n, k)) => (n.to_string(), k.parse::<usize>().unwrap_or(1)),
@@ -341,6 +359,9 @@ fn test_hook(written: &Path) {
 /// Test hook: `BOGIEOPT_TEST_FAIL_WRITE=NAME` makes the write of a file called NAME fail as
 /// on a full disk, after its temporary was created.
 fn test_fail_hook(target: &Path) -> std::io::Result<()> {
+    if !test_hooks_on() {
+        return Ok(());
+    }
     let Ok(name) = std::env::var("BOGIEOPT_TEST_FAIL_WRITE") else { return Ok(()) };
     if target.file_name().is_some_and(|f| f.to_string_lossy() == name) {
         return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "No space left on device (test hook)"));

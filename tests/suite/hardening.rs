@@ -16,9 +16,20 @@ fn bin() -> String {
     std::env::var("BOGIEOPT_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_bogieopt").to_string())
 }
 
+/// `bogieopt` with its test hooks on (`examples/hooked.rs`, which `cargo test` builds beside
+/// the binary): the shipped binary ignores `BOGIEOPT_TEST_*`.
+fn hooked_bin() -> String {
+    let b = Path::new(env!("CARGO_BIN_EXE_bogieopt"));
+    let p = b.parent().unwrap().join("examples").join("hooked");
+    assert!(p.exists(), "{} is built by `cargo test` (examples/hooked.rs)", p.display());
+    p.to_string_lossy().to_string()
+}
+
 /// Runs bogieopt with `env`, killing it after `limit`; None if it had to be killed (it hung).
+/// With a test hook in `env`, the hooked build runs.
 fn run_env(args: &[&str], env: &[(&str, &str)], limit: Duration) -> Option<Output> {
-    let mut cmd = Command::new(bin());
+    let hooked = env.iter().any(|(k, _)| k.starts_with("BOGIEOPT_TEST_"));
+    let mut cmd = Command::new(if hooked { hooked_bin() } else { bin() });
     cmd.args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
     cmd.env_remove("BOGIEOPT_TEST_ABORT_AFTER").env_remove("BOGIEOPT_TEST_FAIL_WRITE");
     for (k, v) in env {
@@ -1144,5 +1155,25 @@ fn edited_checkpoint_results_are_refused_naming_the_field() {
         std::fs::write(copy.join("checkpoint.json"), serde_json::to_string(&v).unwrap()).unwrap();
         assert_user_error(&["optimize", "--resume", s(&copy)], needles, Duration::from_secs(30));
         assert!(!copy.join("summary.json").exists() && !copy.join("front.csv").exists());
+    }
+}
+
+/// Before: the test hooks worked in the shipped binary: a stray `BOGIEOPT_TEST_FAIL_WRITE`
+/// or `BOGIEOPT_TEST_ABORT_AFTER` failed a write or aborted a run. Now only the hooked
+/// build (`examples/hooked.rs`) honours them.
+#[test]
+fn the_shipped_binary_ignores_the_test_hooks() {
+    let d = tmpdir("hooks");
+    let input = d.join("one.csv");
+    std::fs::write(&input, ONE_ROW).unwrap();
+    let out = d.join("out.csv");
+    let args = ["batch", "--input", s(&input), "--length", "5", "--run-in", "0", "--output", s(&out)];
+    for (k, v) in [("BOGIEOPT_TEST_FAIL_WRITE", "out.csv"), ("BOGIEOPT_TEST_ABORT_AFTER", "out.csv")] {
+        let _ = std::fs::remove_file(&out);
+        let o = Command::new(bin()).args(args).env(k, v).output().unwrap();
+        assert!(o.status.success() && out.exists(), "{k}: {}", stderr(&o));
+        // The hooked build does what the variable says.
+        let o = Command::new(hooked_bin()).args(args).env(k, v).output().unwrap();
+        assert!(!o.status.success(), "{k}: the hooked build ignored it");
     }
 }
