@@ -228,7 +228,9 @@ impl OutputFile {
                 test_fail_hook(&target).map_err(ctx)?;
                 tmp.as_file().sync_all().map_err(ctx)?;
                 set_mode(&tmp, &target);
+                test_hook(tmp.path());
                 tmp.persist(&target).map_err(|e| ctx(e.error))?;
+                test_hook(&target);
                 Ok(())
             }
         }

@@ -3,7 +3,6 @@
 use super::run_options::{ExecOptions, RunOptions};
 use super::usage;
 use crate::batch::{Backend, Progress};
-use crate::io::write_atomic;
 use crate::params::Params;
 use crate::sim::{Candidate, Outcome};
 // The result columns, the same in `batch` output and the study files.
@@ -37,39 +36,34 @@ const REQUIRED: [&str; 6] = ["scenario", "cx", "cy", "cz", "speed", "seed"];
 /// Header, the raw fields of every row, and the candidates they describe.
 pub type ParsedInput = (Vec<String>, Vec<Vec<String>>, Vec<Candidate>);
 
-/// The records of a CSV text with their line numbers: RFC 4180 via the `csv` crate (quoted
-/// fields, CRLF line ends), a UTF-8 byte-order mark ignored, blank lines and lines starting
-/// with `#` skipped, fields trimmed.
-fn records(text: &str) -> anyhow::Result<Vec<(u64, Vec<String>)>> {
+/// The records of a CSV text with their line numbers, one at a time: RFC 4180 via the
+/// `csv` crate (quoted fields, CRLF line ends), a UTF-8 byte-order mark ignored, blank
+/// lines and lines starting with `#` skipped, fields trimmed.
+fn records(text: &str) -> impl Iterator<Item = anyhow::Result<(u64, Vec<String>)>> + '_ {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut rdr = csv::ReaderBuilder::new()
+    let rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
-    let mut out = Vec::new();
-    for r in rdr.records() {
-        let r = r.map_err(|e| {
+    rdr.into_records().filter_map(|r| match r {
+        Err(e) => {
             let line = e.position().map(|p| format!("line {}: ", p.line())).unwrap_or_default();
-            usage(format!("{line}malformed CSV: {e}"))
-        })?;
-        if r.iter().all(|f| f.is_empty()) {
-            continue;
+            Some(Err(usage(format!("{line}malformed CSV: {e}"))))
         }
-        let line = r.position().map(|p| p.line()).unwrap_or(0);
-        out.push((line, r.iter().map(|f| f.to_string()).collect()));
-    }
-    Ok(out)
+        Ok(r) if r.iter().all(|f| f.is_empty()) => None,
+        Ok(r) => Some(Ok((r.position().map(|p| p.line()).unwrap_or(0), r.iter().map(|f| f.to_string()).collect()))),
+    })
 }
 
 /// Parses the CSV into candidates; errors name the line and the column.
 pub fn parse_candidates(text: &str, base: &Arc<Params>) -> anyhow::Result<ParsedInput> {
-    let recs = records(text)?;
-    let mut lines = recs.into_iter();
+    let mut recs = records(text);
     let (hline, cols) =
-        lines.next().ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))?;
-    parse_rows(hline, cols, lines, base)
+        recs.next().ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))??;
+    let lines = recs.collect::<anyhow::Result<Vec<_>>>()?;
+    parse_rows(hline, cols, lines.into_iter(), base)
 }
 
 /// The candidates of a table already split into fields: the header `cols` (on line
@@ -81,51 +75,84 @@ pub fn parse_rows(
     lines: impl Iterator<Item = (u64, Vec<String>)>,
     base: &Arc<Params>,
 ) -> anyhow::Result<ParsedInput> {
-    for (i, c) in cols.iter().enumerate() {
-        if c.is_empty() {
-            return Err(usage(format!("line {hline}: column {} of the header has no name", i + 1)));
-        }
-        if let Some(j) = cols[..i].iter().position(|o| o == c) {
-            return Err(usage(format!(
-                "line {hline}: column `{c}` appears twice in the header (columns {} and {}); each column once",
-                j + 1,
-                i + 1
-            )));
-        }
-    }
-    for r in REQUIRED {
-        if !cols.iter().any(|c| c == r) {
-            return Err(usage(format!(
-                "line {hline}: the header lacks column `{r}` (required: {})",
-                REQUIRED.join(",")
-            )));
-        }
-    }
-    let idx = |name: &str| cols.iter().position(|c| c == name);
-    let extra: Vec<(usize, String)> = cols
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| !REQUIRED.contains(&c.as_str()) && c.as_str() != "realisation")
-        .map(|(i, c)| (i, c.clone()))
-        .collect();
-    let mut cache: HashMap<Vec<(String, String)>, Arc<Params>> = HashMap::new();
+    let mut parser = RowParser::new(hline, cols, base.clone())?;
     let mut rows = Vec::new();
-    let mut cands: Vec<Candidate> = Vec::new();
+    let mut cands = Vec::new();
     for (ln, fields) in lines {
+        cands.push(parser.parse(ln, &fields)?);
+        rows.push(fields);
+    }
+    if cands.is_empty() {
+        return Err(usage("input CSV has a header but no candidate rows"));
+    }
+    Ok((parser.cols, rows, cands))
+}
+
+/// Reads rows of a batch table one at a time against its checked header: each row's
+/// candidate, checked, and in lockstep with the first row's.
+pub struct RowParser {
+    cols: Vec<String>,
+    extra: Vec<(usize, String)>,
+    base: Arc<Params>,
+    cache: HashMap<Vec<(String, String)>, Arc<Params>>,
+    first: Option<Arc<Params>>,
+}
+
+impl RowParser {
+    /// Checks the header `cols` (on line `hline`): named, unique, the required columns.
+    pub fn new(hline: u64, cols: Vec<String>, base: Arc<Params>) -> anyhow::Result<RowParser> {
+        for (i, c) in cols.iter().enumerate() {
+            if c.is_empty() {
+                return Err(usage(format!("line {hline}: column {} of the header has no name", i + 1)));
+            }
+            if let Some(j) = cols[..i].iter().position(|o| o == c) {
+                return Err(usage(format!(
+                    "line {hline}: column `{c}` appears twice in the header (columns {} and {}); each column once",
+                    j + 1,
+                    i + 1
+                )));
+            }
+        }
+        for r in REQUIRED {
+            if !cols.iter().any(|c| c == r) {
+                return Err(usage(format!(
+                    "line {hline}: the header lacks column `{r}` (required: {})",
+                    REQUIRED.join(",")
+                )));
+            }
+        }
+        let extra: Vec<(usize, String)> = cols
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !REQUIRED.contains(&c.as_str()) && c.as_str() != "realisation")
+            .map(|(i, c)| (i, c.clone()))
+            .collect();
+        Ok(RowParser { cols, extra, base, cache: HashMap::new(), first: None })
+    }
+
+    /// The candidate of the row `fields` on line `ln`.
+    pub fn parse(&mut self, ln: u64, fields: &[String]) -> anyhow::Result<Candidate> {
+        let cols = &self.cols;
         if fields.len() != cols.len() {
             return Err(usage(format!("line {ln}: {} fields, the header has {}", fields.len(), cols.len())));
         }
+        let idx = |name: &str| cols.iter().position(|c| c == name);
         let get = |name: &str| &fields[idx(name).unwrap()];
         let num = |name: &str| -> anyhow::Result<f64> {
             let t = get(name);
             t.parse::<f64>().map_err(|_| usage(format!("line {ln}, column `{name}`: `{t}` is not a number")))
         };
-        let overrides: Vec<(String, String)> = extra.iter().map(|(i, c)| (c.clone(), fields[*i].clone())).collect();
-        let params = match cache.get(&overrides) {
+        let overrides: Vec<(String, String)> =
+            self.extra.iter().map(|(i, c)| (c.clone(), fields[*i].clone())).collect();
+        let params = match self.cache.get(&overrides) {
             Some(p) => p.clone(),
             None => {
-                let p = Arc::new(base.with_overrides(&overrides).map_err(|e| usage(format!("line {ln}: {e}")))?);
-                cache.insert(overrides.clone(), p.clone());
+                let p = Arc::new(self.base.with_overrides(&overrides).map_err(|e| usage(format!("line {ln}: {e}")))?);
+                // A batch has few distinct parameter sets; a table of many keeps memory flat.
+                if self.cache.len() >= 1024 {
+                    self.cache.clear();
+                }
+                self.cache.insert(overrides, p.clone());
                 p
             }
         };
@@ -145,21 +172,24 @@ pub fn parse_rows(
         }
         c.validate().map_err(|e| usage(format!("line {ln}: {e}")))?;
         // One batch runs in lockstep: these settings must agree on every row.
-        if let Some(first) = cands.first() {
-            if let Some((field, x, y)) = crate::batch::build::lockstep_mismatch(&first.params, &c.params) {
-                return Err(usage(format!(
-                    "line {ln}: `{field}` = {y}, but the first row has {x}: the rows of one batch run in lockstep and must share it"
-                )));
+        match &self.first {
+            Some(first) => {
+                if let Some((field, x, y)) = crate::batch::build::lockstep_mismatch(first, &c.params) {
+                    return Err(usage(format!(
+                        "line {ln}: `{field}` = {y}, but the first row has {x}: the rows of one batch run in lockstep and must share it"
+                    )));
+                }
             }
+            None => self.first = Some(c.params.clone()),
         }
-        rows.push(fields);
-        cands.push(c);
+        Ok(c)
     }
-    if cands.is_empty() {
-        return Err(usage("input CSV has a header but no candidate rows"));
-    }
-    Ok((cols, rows, cands))
 }
+
+/// Rows of a batch evaluated together: the evaluator streams each block through its
+/// backend in its own blocks; the table's rows are parsed and the results written one
+/// block at a time, so memory does not grow with the number of rows.
+const ROWS_PER_BLOCK: usize = 4096;
 
 pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let base = Arc::new(a.run.params()?);
@@ -167,70 +197,128 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let backend = evaluator.backend();
     let text = crate::io::read_to_string_capped(&a.input, crate::io::BATCH_BYTES_MAX)
         .map_err(|e| usage(format!("--input: cannot read {}: {e}", a.input.display())))?;
-    let (cols, rows, cands) = parse_candidates(&text, &base)?;
-    if let Some(p) = &a.output {
-        crate::io::check_writable(p, "--output")?;
+    // Pass 1: every row checked (and the work counted) before any output is touched.
+    let header = || -> anyhow::Result<(u64, Vec<String>)> {
+        records(&text)
+            .next()
+            .ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))?
+    };
+    let (hline, cols) = header()?;
+    let mut parser = RowParser::new(hline, cols.clone(), base.clone())?;
+    let (mut total, mut rows) = (0u64, 0usize);
+    for r in records(&text).skip(1) {
+        let (ln, fields) = r?;
+        total += parser.parse(ln, &fields)?.steps();
+        rows += 1;
     }
-    let bar = super::progress::bar(cands.iter().map(|c| c.steps()).sum(), "steps");
-    let tick = |p: Progress| bar.set_position(p.steps_done);
+    if rows == 0 {
+        return Err(usage("input CSV has a header but no candidate rows"));
+    }
+    let (_, sink) = super::study_io::Sink::open(a.output.as_deref(), a.json)?;
+    let mut out = std::io::BufWriter::new(sink);
+    // Pass 2: block by block, results written as they come, in input order.
+    use std::io::Write;
     let start = std::time::Instant::now();
-    let outs = evaluator.evaluate(&cands, Some(&tick))?;
+    if a.json {
+        write!(out, "{{\n  \"backend\": {},\n  \"results\": [\n", json!(backend.name()))?;
+    } else {
+        out.write_all(csv_line(cols.iter().map(|c| c.as_str()).chain(OUT_COLS)).as_bytes())?;
+    }
+    let bar = super::progress::bar(total, "steps");
+    let mut parser = RowParser::new(hline, cols.clone(), base.clone())?;
+    let (mut done, mut failed, mut first) = (0u64, 0usize, true);
+    let mut recs = records(&text).skip(1).peekable();
+    while recs.peek().is_some() {
+        let mut fields = Vec::with_capacity(ROWS_PER_BLOCK);
+        let mut cands = Vec::with_capacity(ROWS_PER_BLOCK);
+        for r in recs.by_ref().take(ROWS_PER_BLOCK) {
+            let (ln, f) = r?;
+            cands.push(parser.parse(ln, &f)?);
+            fields.push(f);
+        }
+        let tick = |p: Progress| bar.set_position(done + p.steps_done);
+        let outs = evaluator.evaluate(&cands, Some(&tick))?;
+        done += cands.iter().map(|c| c.steps()).sum::<u64>();
+        for (r, o) in fields.iter().zip(&outs) {
+            failed += usize::from(!o.status.is_ok());
+            if a.json {
+                let v = result_json(&cols, r, o);
+                let pretty = serde_json::to_string_pretty(&v).expect("JSON of numbers and strings");
+                let indented: Vec<String> = pretty.lines().map(|l| format!("    {l}")).collect();
+                write!(out, "{}{}", if first { "" } else { ",\n" }, indented.join("\n"))?;
+            } else {
+                out.write_all(
+                    csv_line(r.iter().map(|f| f.as_str()).chain(result_fields(o).iter().map(|f| f.as_str())))
+                        .as_bytes(),
+                )?;
+            }
+            first = false;
+        }
+    }
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    let text = if a.json { results_json(&cols, &rows, &outs, backend, wall) } else { results_csv(&cols, &rows, &outs) };
-    match &a.output {
-        Some(p) => write_atomic(p, text.as_bytes())?,
-        None => crate::io::print_stdout(&text)?,
+    if a.json {
+        write!(out, "\n  ],\n  \"wall_time_s\": {}\n}}\n", json!(wall))?;
     }
-    let failed = outs.iter().filter(|o| !o.status.is_ok()).count();
-    crate::errln!("{} candidates, {} failed, {:.2} s on backend {}", outs.len(), failed, wall, backend.name());
+    out.into_inner().map_err(|e| anyhow::anyhow!("cannot write the results: {}", e.error()))?.commit()?;
+    crate::errln!("{rows} candidates, {failed} failed, {wall:.2} s on backend {}", backend.name());
     Ok(())
 }
 
-pub fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> String {
+/// One CSV record (RFC 4180 quoting where a field needs it) with its line end.
+fn csv_line<'a>(fields: impl Iterator<Item = &'a str>) -> String {
     let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
-    let header: Vec<&str> = cols.iter().map(|c| c.as_str()).chain(OUT_COLS).collect();
-    w.write_record(&header).expect("in-memory CSV");
-    for (r, o) in rows.iter().zip(outs) {
-        let res = [
-            o.wear.to_string(),
-            o.comfort.to_string(),
-            o.safety.to_string(),
-            o.safety_limit.to_string(),
-            o.status.label().replace(',', ";"),
-            o.max_lateral_displacement.to_string(),
-            o.flange_contact_fraction.to_string(),
-            o.peak_flange_force.to_string(),
-            o.instability_rms.to_string(),
-            o.max_y_over_q.to_string(),
-            o.nadal_limit.unwrap_or(f64::NAN).to_string(),
-            o.wear_flange.to_string(),
-        ];
-        w.write_record(r.iter().map(|f| f.as_str()).chain(res.iter().map(|f| f.as_str()))).expect("in-memory CSV");
-    }
+    w.write_record(fields).expect("in-memory CSV");
     String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 in, UTF-8 out")
 }
 
+/// The result columns of one outcome, in [`OUT_COLS`] order, as `batch` writes them.
+fn result_fields(o: &Outcome) -> [String; 12] {
+    [
+        o.wear.to_string(),
+        o.comfort.to_string(),
+        o.safety.to_string(),
+        o.safety_limit.to_string(),
+        o.status.label().replace(',', ";"),
+        o.max_lateral_displacement.to_string(),
+        o.flange_contact_fraction.to_string(),
+        o.peak_flange_force.to_string(),
+        o.instability_rms.to_string(),
+        o.max_y_over_q.to_string(),
+        o.nadal_limit.unwrap_or(f64::NAN).to_string(),
+        o.wear_flange.to_string(),
+    ]
+}
+
+/// The JSON object of one row: its inputs and results (the `batch --json` row).
+fn result_json(cols: &[String], r: &[String], o: &Outcome) -> serde_json::Value {
+    let input: serde_json::Map<String, serde_json::Value> =
+        cols.iter().zip(r).map(|(c, v)| (c.clone(), json!(v))).collect();
+    let f = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    let mut v = json!({"input": input, "wear": f(o.wear), "comfort": f(o.comfort), "safety": f(o.safety),
+        "safety_limit": o.safety_limit, "status": o.status.label(),
+        "max_lateral_displacement": o.max_lateral_displacement,
+        "flange_contact_fraction": o.flange_contact_fraction, "peak_flange_force": o.peak_flange_force,
+        "instability_rms": f(o.instability_rms), "instability_limit": 0.5 * o.safety_limit,
+        "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit, "wear_flange": f(o.wear_flange)});
+    if o.bogie.is_some() {
+        super::run_options::add_bodies_json(&mut v, o);
+    }
+    v
+}
+
+/// The whole `batch` CSV of `outs` (the streamed `run` writes the same bytes).
+pub fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> String {
+    let mut s = csv_line(cols.iter().map(|c| c.as_str()).chain(OUT_COLS));
+    for (r, o) in rows.iter().zip(outs) {
+        s += &csv_line(r.iter().map(|f| f.as_str()).chain(result_fields(o).iter().map(|f| f.as_str())));
+    }
+    s
+}
+
+/// The whole `batch --json` text of `outs` (the streamed `run` writes the same bytes).
 pub fn results_json(cols: &[String], rows: &[Vec<String>], outs: &[Outcome], backend: Backend, wall: f64) -> String {
-    let results: Vec<serde_json::Value> = rows
-        .iter()
-        .zip(outs)
-        .map(|(r, o)| {
-            let input: serde_json::Map<String, serde_json::Value> =
-                cols.iter().zip(r).map(|(c, v)| (c.clone(), json!(v))).collect();
-            let f = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
-            let mut v = json!({"input": input, "wear": f(o.wear), "comfort": f(o.comfort), "safety": f(o.safety),
-                "safety_limit": o.safety_limit, "status": o.status.label(),
-                "max_lateral_displacement": o.max_lateral_displacement,
-                "flange_contact_fraction": o.flange_contact_fraction, "peak_flange_force": o.peak_flange_force,
-                "instability_rms": f(o.instability_rms), "instability_limit": 0.5 * o.safety_limit,
-                "max_y_over_q": f(o.max_y_over_q), "nadal_limit": o.nadal_limit, "wear_flange": f(o.wear_flange)});
-            if o.bogie.is_some() {
-                super::run_options::add_bodies_json(&mut v, o);
-            }
-            v
-        })
-        .collect();
+    let results: Vec<serde_json::Value> = rows.iter().zip(outs).map(|(r, o)| result_json(cols, r, o)).collect();
     serde_json::to_string_pretty(&json!({"results": results, "backend": backend.name(), "wall_time_s": wall})).unwrap()
         + "\n"
 }

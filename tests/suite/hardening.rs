@@ -1177,3 +1177,39 @@ fn the_shipped_binary_ignores_the_test_hooks() {
         assert!(!o.status.success(), "{k}: the hooked build ignored it");
     }
 }
+
+/// Before: `batch` read, parsed and evaluated every row before writing any (a million rows
+/// held 560 MB and printed nothing for 40 s). Now it checks every row first (a bad row
+/// still writes nothing), then evaluates and writes block by block (4096 rows): with 6000
+/// rows the first result line arrives while the second block still runs, and every row
+/// comes out in input order.
+#[test]
+fn batch_streams_its_results_block_by_block() {
+    use std::io::BufRead;
+    let d = tmpdir("stream");
+    let input = d.join("in.csv");
+    let mut text = String::from("scenario,cx,cy,cz,speed,seed\n");
+    for k in 0..6000 {
+        text.push_str(&format!("P1,1e5,{},1e5,60,1\n", k));
+    }
+    std::fs::write(&input, text).unwrap();
+    let mut child = Command::new(bin())
+        .args(["batch", "--input", s(&input), "--length", "1", "--run-in", "0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut r = std::io::BufReader::new(child.stdout.take().unwrap());
+    let (mut header, mut first) = (String::new(), String::new());
+    r.read_line(&mut header).unwrap();
+    r.read_line(&mut first).unwrap();
+    assert!(header.starts_with("scenario,cx,cy,cz,speed,seed,wear_N") && first.starts_with("P1,1e5,0,1e5,60,1,"));
+    let running = child.try_wait().unwrap().is_none();
+    let rest: Vec<String> = r.lines().map(|l| l.unwrap()).collect();
+    assert!(child.wait().unwrap().success());
+    assert!(running, "the first result came only when the whole batch was done");
+    assert_eq!(rest.len(), 5999);
+    for (k, l) in rest.iter().enumerate() {
+        assert!(l.starts_with(&format!("P1,1e5,{},1e5,60,1,", k + 1)), "row {}: {l}", k + 1);
+    }
+}
