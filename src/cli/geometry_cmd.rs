@@ -256,7 +256,17 @@ pub fn run(a: GeometryArgs) -> anyhow::Result<()> {
         }
     }
     let pair = pair(&a)?;
-    let s = pair.solve(a.shift, a.yaw, 0.0)?;
+    // No contact at a shift is a user error: the shift or the mounting (gauge, flange
+    // backs) puts a wheel beside its rail.
+    let s = pair.solve(a.shift, a.yaw, 0.0).map_err(|e| {
+        usage(format!(
+            "--shift {} m, --yaw {} rad: {e} (with the gauge {} m and the flange backs {} m: a smaller --shift, or a mounting that puts the wheels on the rails)",
+            a.shift,
+            a.yaw,
+            a.gauge.unwrap_or(GeometryParams::default().gauge),
+            a.flange_back.unwrap_or(GeometryParams::default().flange_back_spacing)
+        ))
+    })?;
     let wheel_json = |w: &crate::geometry::WheelContact| {
         let mut v = point_json(w.active());
         v["two_point"] = json!(w.two_point(1e-6));

@@ -1213,3 +1213,15 @@ fn batch_streams_its_results_block_by_block() {
         assert!(l.starts_with(&format!("P1,1e5,{},1e5,60,1,", k + 1)), "row {}: {l}", k + 1);
     }
 }
+
+/// Before: `geometry --flange-back 1.235 --shift 0.0052` (flange backs at the edge of
+/// their range) ended with exit 1, "no rigid contact found", naming no flag. Now it is a
+/// user error naming the shift and the mounting.
+#[test]
+fn geometry_without_contact_names_the_shift_and_the_mounting() {
+    assert_user_error(
+        &["geometry", "--flange-back", "1.235", "--shift", "0.0052"],
+        &["--shift 0.0052", "no rigid contact", "flange backs 1.235"],
+        Duration::from_secs(20),
+    );
+}
