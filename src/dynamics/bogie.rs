@@ -389,5 +389,13 @@ pub fn rk4_bogie_f64(
     let k4 = f(&st.axpy(dt, &k3));
     let (x, d1, d2, d3, d4) = (st.to_vec(), k1.to_vec(), k2.to_vec(), k3.to_vec(), k4.to_vec());
     let next: Vec<f64> = (0..x.len()).map(|i| x[i] + dt / 6.0 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i])).collect();
-    BogieState::from_vec(&next)
+    let mut r = BogieState::from_vec(&next);
+    // The dampers' Maxwell states (not in the coordinate vector), by the same rule.
+    for j in 0..2 {
+        let k = [&k1, &k2, &k3, &k4].map(|s| s.wheelsets[j].d);
+        for i in 0..5 {
+            r.wheelsets[j].d[i] = st.wheelsets[j].d[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        }
+    }
+    r
 }

@@ -437,6 +437,7 @@ fn extract_state<L: Lane>(s: &State<L>, l: usize) -> State<f64> {
     for i in 0..5 {
         r.q[i] = s.q[i].extract(l);
         r.v[i] = s.v[i].extract(l);
+        r.d[i] = s.d[i].extract(l);
     }
     r
 }

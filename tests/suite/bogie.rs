@@ -35,13 +35,19 @@ fn trace(c: &Candidate) -> (Outcome, Vec<TraceRow>) {
 /// same right-hand side: from the kernel's own initial state (2 mm lateral shift, ideal
 /// tangent track at 30 m/s, d0), the two agree to 1e-10 m on every wheelset's and the
 /// frame's lateral displacement over 1 s (2000 steps; rounding alone differs), in the
-/// conicity and profile geometries.
+/// conicity and profile geometries, with rigid dampers and with Maxwell dampers (series
+/// stiffness 2e7 / 5e6 / 5e6 N/m: their states too, to 1e-6 N).
 #[test]
 fn kernel_integration_is_the_reference_rk4_of_the_bogie() {
     use bogieopt::dynamics::bogie::{rk4_bogie_f64, BogieLanes, BogieState};
     use bogieopt::dynamics::ModelLanes;
-    for geometry in [Geometry::Conicity, Geometry::Profile] {
+    for (geometry, maxwell) in
+        [(Geometry::Conicity, false), (Geometry::Profile, false), (Geometry::Conicity, true), (Geometry::Profile, true)]
+    {
         let mut p = bogie(geometry);
+        if maxwell {
+            (p.dampers.series_kx, p.dampers.series_ky, p.dampers.series_kz) = (2e7, 5e6, 5e6);
+        }
         ideal(&mut p);
         p.track.run_in = 0.0;
         p.track.length = 30.0;
@@ -62,6 +68,7 @@ fn kernel_integration_is_the_reference_rk4_of_the_bogie() {
         let table = (geometry == Geometry::Profile).then(|| bogieopt::sim::setup::profile_table(&p).unwrap());
         let grid = bogieopt::sim::grid(&p);
         let mut worst: f64 = 0.0;
+        let (mut worst_d, mut peak_d): (f64, f64) = (0.0, 0.0);
         for (k, row) in rows.iter().enumerate().take(2001) {
             if k > 0 {
                 st = rk4_bogie_f64(&m, &b, &grid, table.as_deref(), &st, p.integration.dt);
@@ -74,10 +81,19 @@ fn kernel_integration_is_the_reference_rk4_of_the_bogie() {
             ] {
                 worst = worst.max((a - b).abs());
             }
+            for i in 0..5 {
+                worst_d = worst_d.max((row.state.d[i] - st.wheelsets[0].d[i]).abs());
+                worst_d = worst_d.max((row.trailing.d[i] - st.wheelsets[1].d[i]).abs());
+                peak_d = peak_d.max(row.state.d[i].abs());
+            }
         }
         let amplitude = rows.iter().map(|r| r.state.q[1].abs()).fold(0.0, f64::max);
-        eprintln!("{geometry:?}: largest difference {worst:.3e} m over 1 s (amplitude {amplitude:.3e} m)");
+        eprintln!(
+            "{geometry:?} (Maxwell {maxwell}): largest difference {worst:.3e} m over 1 s (amplitude {amplitude:.3e} m); damper states {worst_d:.3e} N of {peak_d:.3e} N"
+        );
         assert!(amplitude > 1e-3 && worst < 1e-10, "{geometry:?}: {worst}");
+        assert!(worst_d < 1e-6, "{geometry:?}: damper states differ by {worst_d} N");
+        assert_eq!(peak_d > 1.0, maxwell, "the states act only with series stiffness ({peak_d} N)");
     }
 }
 
