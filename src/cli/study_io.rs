@@ -140,6 +140,8 @@ impl QuietStdout {
                 self.closed = true;
                 Ok(ok)
             }
+            // Any other failure (a full disk behind a redirect) names where it happened.
+            Err(e) => Err(std::io::Error::new(e.kind(), format!("cannot write standard output: {e}"))),
             r => r,
         }
     }

@@ -1225,3 +1225,20 @@ fn geometry_without_contact_names_the_shift_and_the_mounting() {
         Duration::from_secs(20),
     );
 }
+
+/// Before: `map` and `merge` with standard output on a full disk said "No space left on
+/// device", naming nothing. Now the message names standard output (exit 1, no panic).
+#[test]
+fn a_full_disk_on_a_studys_standard_output_is_named() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let o = Command::new(bin())
+        .args(["map", "--cy", "0", "--speed", "20", "--irregularity", "ideal", "--length", "5", "--run-in", "0"])
+        .stdout(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("standard output") && !e.contains("panicked"), "{e}");
+}
