@@ -247,10 +247,10 @@ impl Evaluator {
                     "dampers.series_kx/_ky/_kz > 0 (Maxwell dampers) run on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have rigid dampers; allowed on the GPU: 0".into(),
                 ));
             }
-            if let Some(c) = cands.iter().find(|c| crate::sim::setup::flange_friction(&c.params) > 0.0) {
+            let friction = cands.iter().map(|c| crate::sim::setup::flange_friction(&c.params)).find(|&mu| mu > 0.0);
+            if let Some(mu) = friction {
                 return Err(SimError::GpuSetup(format!(
-                    "flange.mu = {} (flange friction) runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have a frictionless flange; allowed on the GPU: flange.mu = 0",
-                    crate::sim::setup::flange_friction(&c.params)
+                    "flange.mu = {mu} (flange friction) runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have a frictionless flange; allowed on the GPU: flange.mu = 0"
                 )));
             }
         }

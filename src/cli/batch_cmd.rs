@@ -198,12 +198,9 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     let text = crate::io::read_to_string_capped(&a.input, crate::io::BATCH_BYTES_MAX)
         .map_err(|e| usage(format!("--input: cannot read {}: {e}", a.input.display())))?;
     // Pass 1: every row checked (and the work counted) before any output is touched.
-    let header = || -> anyhow::Result<(u64, Vec<String>)> {
-        records(&text)
-            .next()
-            .ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))?
-    };
-    let (hline, cols) = header()?;
+    let (hline, cols) = records(&text)
+        .next()
+        .ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))??;
     let mut parser = RowParser::new(hline, cols.clone(), base.clone())?;
     let (mut total, mut rows) = (0u64, 0usize);
     for r in records(&text).skip(1) {
@@ -305,20 +302,4 @@ fn result_json(cols: &[String], r: &[String], o: &Outcome) -> serde_json::Value 
         super::run_options::add_bodies_json(&mut v, o);
     }
     v
-}
-
-/// The whole `batch` CSV of `outs` (the streamed `run` writes the same bytes).
-pub fn results_csv(cols: &[String], rows: &[Vec<String>], outs: &[Outcome]) -> String {
-    let mut s = csv_line(cols.iter().map(|c| c.as_str()).chain(OUT_COLS));
-    for (r, o) in rows.iter().zip(outs) {
-        s += &csv_line(r.iter().map(|f| f.as_str()).chain(result_fields(o).iter().map(|f| f.as_str())));
-    }
-    s
-}
-
-/// The whole `batch --json` text of `outs` (the streamed `run` writes the same bytes).
-pub fn results_json(cols: &[String], rows: &[Vec<String>], outs: &[Outcome], backend: Backend, wall: f64) -> String {
-    let results: Vec<serde_json::Value> = rows.iter().zip(outs).map(|(r, o)| result_json(cols, r, o)).collect();
-    serde_json::to_string_pretty(&json!({"results": results, "backend": backend.name(), "wall_time_s": wall})).unwrap()
-        + "\n"
 }

@@ -95,7 +95,12 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
         ));
     }
     if let Some(dir) = &a.study.plots {
-        super::study_io::check_kept(n, "--plots", "every row, for the charts")?;
+        super::study_io::check_kept(
+            n,
+            "--plots",
+            "every row, for the charts",
+            "leave out --plots (the rows still stream to the output) or map fewer points (--shard parts draw no charts)",
+        )?;
         crate::io::check_folder(dir, "--plots")?;
     }
     let (format, sink) = Sink::open(a.output.as_deref(), a.json)?;

@@ -84,6 +84,7 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
         n,
         "--realisations",
         "Γw, Γc, Γs of every realisation, for the quantiles and --compare",
+        "split the study with --shard",
     )?;
     // The chart folder and the whole-study rule are checked before any output is touched.
     if let Some(dir) = &a.study.plots {

@@ -105,11 +105,11 @@ pub fn cli_err(e: StudyError) -> anyhow::Error {
 pub const MAX_KEPT_POINTS: u64 = 10_000_000;
 
 /// Refuses a study whose `points` (of a shard) would be kept in memory beyond
-/// [`MAX_KEPT_POINTS`], naming `flag`.
-pub fn check_kept(points: u64, flag: &str, why: &str) -> anyhow::Result<()> {
+/// [`MAX_KEPT_POINTS`], naming `flag`, what is kept and the way out.
+pub fn check_kept(points: u64, flag: &str, why: &str, remedy: &str) -> anyhow::Result<()> {
     if points > MAX_KEPT_POINTS {
         return Err(usage(format!(
-            "{flag}: {points} points would be kept in memory ({why}); at most {MAX_KEPT_POINTS:e} per run: split the study with --shard"
+            "{flag}: {points} points would be kept in memory ({why}); at most {MAX_KEPT_POINTS:e} per run: {remedy}"
         )));
     }
     Ok(())

@@ -62,7 +62,10 @@ fn check_results(ck: &Checkpoint) -> Result<(), String> {
     let (lo, hi) = (ck.params.dampers.lower, ck.params.dampers.upper);
     let speed_ok = |v: f64| v.is_finite() && v > 0.0 && v <= 150.0;
     let dampers_ok = |d: &[f64]| d.len() == 3 && d.iter().all(|&c| c.is_finite() && c >= lo && c <= hi);
-    let damper_text = |d: &[f64]| d.iter().map(|c| format!("{c:e}")).collect::<Vec<_>>().join(", ");
+    let bad_dampers = |at: String, d: &[f64]| {
+        let text = d.iter().map(|c| format!("{c:e}")).collect::<Vec<_>>().join(", ");
+        format!("{at} = [{text}]: allowed three dampers within dampers.lower..dampers.upper = {lo:e}..{hi:e} N s/m")
+    };
     for (k, sp) in ck.scenarios.iter().enumerate() {
         let at = |what: &str| format!("scenarios[{k}] ({}).{what}", sp.name);
         for (t, trial) in sp.trials.iter().enumerate() {
@@ -75,11 +78,7 @@ fn check_results(ck: &Checkpoint) -> Result<(), String> {
             }
             for (i, m) in trial.front.iter().chain(trial.best.iter()).enumerate() {
                 if !dampers_ok(&m.dampers) {
-                    return Err(format!(
-                        "{} = [{}]: allowed three dampers within dampers.lower..dampers.upper = {lo:e}..{hi:e} N s/m",
-                        at(&format!("trials[{t}] member {i}.dampers")),
-                        damper_text(&m.dampers)
-                    ));
+                    return Err(bad_dampers(at(&format!("trials[{t}] member {i}.dampers")), &m.dampers));
                 }
             }
         }
@@ -93,11 +92,7 @@ fn check_results(ck: &Checkpoint) -> Result<(), String> {
         }
         if let Some(d) = &r.d_star {
             if !dampers_ok(d) {
-                return Err(format!(
-                    "{} = [{}]: allowed three dampers within dampers.lower..dampers.upper = {lo:e}..{hi:e} N s/m",
-                    at("result.d_star"),
-                    damper_text(d)
-                ));
+                return Err(bad_dampers(at("result.d_star"), d));
             }
         }
     }

@@ -310,7 +310,6 @@ pub fn bogie_motion<L: Lane>(
         let dpsi = w.q[PSI] + kappa * aj - psif;
         let dvpsi = w.v[PSI] - vpsif;
         let (c, dd) = damper_sums(m, w, [dvx, dvy, dvz, dvphi, dvpsi]);
-        d.wheelsets[j].d = dd;
         let fx = -(m.kx2 * dx + c[0]);
         let fy = -(m.ky2 * dy + c[1]);
         let fz = -(m.kz2 * dz + c[2]);
@@ -321,7 +320,6 @@ pub fn bogie_motion<L: Lane>(
         sums[2] += fz;
         sums[3] += mx;
         sums[4] += mz;
-        let dd = d.wheelsets[j].d;
         d.wheelsets[j] = State { d: dd, ..wheelset_motion(m, w, &sums, &mut outs[j]) };
         // Reactions on the frame: the forces at (a_j, ·, 0) and the box pairs' moments.
         ff[0] -= fy;

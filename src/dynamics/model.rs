@@ -158,6 +158,16 @@ model_fields!(
     yaw_damping,
 );
 
+impl ModelScalars {
+    /// The relaxation rates of the dampers behind each of the five suspension force sums,
+    /// in `State::d` order [x, y, z, φ, ψ] (the roll pair is the vertical dampers, the yaw
+    /// pair the longitudinal ones); 0 where the damper is rigid.
+    pub fn maxwell_rates(&self) -> [f64; 5] {
+        let (x, y, z) = (self.maxwell_rate_x, self.maxwell_rate_y, self.maxwell_rate_z);
+        [x, y, z, z, x]
+    }
+}
+
 /// Number of f64 fields per candidate in the SoA buffer.
 pub const MODEL_FIELDS: usize = ModelScalars::FIELDS.len();
 

@@ -179,10 +179,7 @@ impl Batch {
             lanes.iter().all(|l| (l.model.wheelsets == 2.0) == bogie),
             "one vehicle model per batch (the batch builder refuses a mix)"
         );
-        let maxwell = lanes.iter().any(|l| {
-            let m = &l.model;
-            m.maxwell_rate_x > 0.0 || m.maxwell_rate_y > 0.0 || m.maxwell_rate_z > 0.0
-        });
+        let maxwell = lanes.iter().any(|l| l.model.maxwell_rates().iter().any(|&r| r > 0.0));
         let mut model = vec![0.0; MODEL_FIELDS * padded];
         let mut initial = vec![0.0; INITIAL_ROWS * padded];
         for i in 0..padded {

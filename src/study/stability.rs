@@ -188,8 +188,7 @@ const DAMPER_STEP: f64 = 1e-3;
 /// coordinates and rates in the state vector, per wheelset (a rigid damper's state is
 /// constant at 0 in the kernel and would add a zero eigenvalue here).
 fn maxwell(model: &ModelScalars) -> Vec<usize> {
-    let rate =
-        [model.maxwell_rate_x, model.maxwell_rate_y, model.maxwell_rate_z, model.maxwell_rate_z, model.maxwell_rate_x];
+    let rate = model.maxwell_rates();
     (0..5).filter(|&k| rate[k] > 0.0).collect()
 }
 

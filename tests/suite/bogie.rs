@@ -4,12 +4,12 @@
 //! quasi-static curving of the integration against the Newton equilibrium, and backend
 //! parity (SIMD f64 = scalar bit for bit, f32 within 1e-3).
 
-use bogieopt::batch::{Backend, Evaluator, Isa};
+use bogieopt::batch::{Backend, Evaluator};
 use bogieopt::params::{Geometry, Model, Params, VerticalLevel};
-use bogieopt::sim::{Candidate, Outcome, TraceRow};
+use bogieopt::sim::Candidate;
 use std::sync::Arc;
 
-use crate::common::bits;
+use crate::common::{assert_backends_agree, gpu_error, trace};
 
 fn bogie(geometry: Geometry) -> Params {
     let mut p = Params::defaults();
@@ -21,13 +21,6 @@ fn bogie(geometry: Geometry) -> Params {
 fn ideal(p: &mut Params) {
     p.track.vertical = VerticalLevel::Name("ideal".into());
     p.track.lateral_amplitude = 0.0;
-}
-
-fn trace(c: &Candidate) -> (Outcome, Vec<TraceRow>) {
-    let mut rows = Vec::new();
-    let mut ev = Evaluator::new(Backend::Scalar, Some(1)).unwrap();
-    let o = ev.trace(c, Some(&mut |r: &TraceRow| rows.push(*r))).unwrap();
-    (o, rows)
 }
 
 /// The batch kernel's bogie (one loop over both wheelsets, the RK4 over the bodies the
@@ -216,35 +209,7 @@ fn bogie_backends_agree() {
                 c
             })
             .collect();
-        let scalar = Evaluator::new(Backend::Scalar, Some(1)).unwrap().evaluate(&cands, None).unwrap();
-        assert!(
-            scalar.iter().all(|o| o.status.is_ok()),
-            "{:?}",
-            scalar.iter().map(|o| o.status.label()).collect::<Vec<_>>()
-        );
-        for isa in Isa::available() {
-            let simd = Evaluator::with_isa(Backend::Simd, isa, Some(2)).unwrap().evaluate(&cands, None).unwrap();
-            for (i, (a, b)) in scalar.iter().zip(&simd).enumerate() {
-                assert_eq!(bits(a), bits(b), "{geometry:?} {isa:?} lane {i}");
-                assert_eq!(a.bogie, b.bogie, "{geometry:?} {isa:?} lane {i}");
-            }
-            let f32s = Evaluator::with_isa(Backend::SimdF32, isa, Some(2)).unwrap().evaluate(&cands, None).unwrap();
-            for (i, (a, b)) in scalar.iter().zip(&f32s).enumerate() {
-                assert!(b.status.is_ok(), "{geometry:?} f32 lane {i}: {}", b.status.label());
-                let lead = |o: &Outcome| o.bogie.as_ref().unwrap().wheelsets[0].wear.unwrap();
-                for (name, x, y, floor) in [
-                    ("wear", a.wear, b.wear, 0.0),
-                    ("comfort", a.comfort, b.comfort, 0.0),
-                    ("leading wear", lead(a), lead(b), 0.0),
-                    ("safety", a.safety, b.safety, 1.0),
-                ] {
-                    assert!(
-                        (x - y).abs() <= (1e-3 * x.abs()).max(floor),
-                        "{geometry:?} {isa:?} lane {i} {name}: {x} vs {y}"
-                    );
-                }
-            }
-        }
+        assert_backends_agree(&cands, &format!("{geometry:?}"));
     }
 }
 
@@ -253,12 +218,8 @@ fn bogie_backends_agree() {
 #[cfg(feature = "gpu")]
 #[test]
 fn gpu_backend_refuses_the_bogie() {
-    let Some(ctx) = crate::common::gpu_context() else { return };
     let mut p = bogie(Geometry::Paper);
     p.track.length = 10.0;
-    let c = Candidate::new(Arc::new(p), "P1").unwrap();
-    let runner = bogieopt::batch::gpu::GpuRunner::new(ctx);
-    let mut ev = Evaluator::with_gpu_runner(runner, bogieopt::batch::Precision::F32, Some(1)).unwrap();
-    let e = ev.evaluate(&[c], None).unwrap_err();
+    let Some(e) = gpu_error(Candidate::new(Arc::new(p), "P1").unwrap()) else { return };
     assert!(matches!(e, bogieopt::sim::SimError::GpuSetup(_)) && e.to_string().contains("bogie"), "{e}");
 }

@@ -4,12 +4,13 @@
 //! rolling-radius slip), its part of Γw, the models' defaults, validation and the GPU
 //! refusal.
 
+use crate::common::trace;
 use bogieopt::batch::{Backend, Evaluator};
 use bogieopt::contact::fastsim::{CreepForces, Grid, LinearCreep, Solver, TangentialProblem};
 use bogieopt::dynamics::{flange_friction, ModelLanes};
 use bogieopt::params::{Geometry, Model, Params, VerticalLevel};
 use bogieopt::sim::setup::{flange_friction as flange_mu, model_scalars};
-use bogieopt::sim::{Candidate, TraceRow};
+use bogieopt::sim::Candidate;
 use std::sync::Arc;
 
 fn params(model: Model) -> Params {
@@ -108,13 +109,6 @@ fn ideal_curve(model: Model, mu: f64) -> Candidate {
     Candidate::new(Arc::new(p), "P3").unwrap()
 }
 
-fn trace(c: &Candidate) -> (bogieopt::sim::Outcome, Vec<TraceRow>) {
-    let mut rows = Vec::new();
-    let mut ev = Evaluator::new(Backend::Scalar, Some(1)).unwrap();
-    let o = ev.trace(c, Some(&mut |r: &TraceRow| rows.push(*r))).unwrap();
-    (o, rows)
-}
-
 /// Steady curving of the bogie (P3, R = 1000 m, ideal track, 40 m/s, d0): both wheelsets
 /// press their outer (right) flange on the rail. There the flange point, at the rolling
 /// radius r0 + Δr_f, slides back by V Δr_f/r0 (Δr_f/r0 = 0.037, far past the law's
@@ -197,13 +191,9 @@ fn bad_flange_friction_names_the_field() {
 /// refused before any work (a user error), naming the parameter.
 #[test]
 fn gpu_backend_refuses_flange_friction() {
-    let Some(ctx) = crate::common::gpu_context() else { return };
     let mut p = params(Model::Wheelset);
     p.track.length = 10.0;
     p.flange.mu = 0.2;
-    let c = Candidate::new(Arc::new(p), "P1").unwrap();
-    let runner = bogieopt::batch::gpu::GpuRunner::new(ctx);
-    let mut ev = Evaluator::with_gpu_runner(runner, bogieopt::batch::Precision::F32, Some(1)).unwrap();
-    let e = ev.evaluate(&[c], None).unwrap_err();
+    let Some(e) = crate::common::gpu_error(Candidate::new(Arc::new(p), "P1").unwrap()) else { return };
     assert!(matches!(e, bogieopt::sim::SimError::GpuSetup(_)) && e.to_string().contains("flange.mu"), "{e}");
 }

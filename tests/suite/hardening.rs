@@ -69,6 +69,17 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// Runs `bogieopt CMD` (split by the shell) with its standard output into `reader`, a shell
+/// command that closes the pipe early; the exit status and standard error of bogieopt
+/// (kept in files of `d`).
+fn into_closed_pipe(d: &Path, cmd: &str, reader: &str) -> (String, String) {
+    let (err, rc) = (d.join("err"), d.join("rc"));
+    let script = format!("( {} {cmd} 2>{}; echo $? >{} ) | {reader}", bin(), s(&err), s(&rc));
+    let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert!(o.status.success());
+    (std::fs::read_to_string(&rc).unwrap().trim().to_string(), std::fs::read_to_string(&err).unwrap())
+}
+
 /// Asserts a user error: exit 2 within `limit`, the message naming every needle.
 fn assert_user_error(args: &[&str], needles: &[&str], limit: Duration) -> Output {
     let o = run_env(args, &[], limit).unwrap_or_else(|| panic!("{args:?} still ran after {limit:?}"));
@@ -704,12 +715,8 @@ fn a_closed_pipe_or_a_full_disk_on_standard_output_does_not_panic() {
         "contact --a 0.006 --b 0.004 --normal 50000 --xi 0.001",
         "simulate --length 5 --run-in 0",
     ] {
-        let (err, rc) = (d.join("err"), d.join("rc"));
-        let script = format!("( {} {cmd} 2>{}; echo $? >{} ) | (exec 0<&-; sleep 0.5)", bin(), s(&err), s(&rc));
-        let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
-        assert!(o.status.success());
-        let e = std::fs::read_to_string(&err).unwrap();
-        assert_eq!(std::fs::read_to_string(&rc).unwrap().trim(), "0", "{cmd}: {e}");
+        let (rc, e) = into_closed_pipe(&d, cmd, "(exec 0<&-; sleep 0.5)");
+        assert_eq!(rc, "0", "{cmd}: {e}");
         assert!(!e.contains("panicked"), "{cmd}: {e}");
     }
     if Path::new("/dev/full").exists() {
@@ -947,12 +954,8 @@ fn a_closed_pipe_ends_map_and_merge_quietly() {
     let o = Command::new(bin()).args(map.split(' ')).args(["--output", s(&shard)]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     for cmd in [map.clone(), format!("merge {}", s(&shard))] {
-        let (err, rc) = (d.join("err"), d.join("rc"));
-        let script = format!("( {} {cmd} 2>{}; echo $? >{} ) | head -c 1 >/dev/null", bin(), s(&err), s(&rc));
-        let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
-        assert!(o.status.success());
-        let e = std::fs::read_to_string(&err).unwrap();
-        assert_eq!(std::fs::read_to_string(&rc).unwrap().trim(), "0", "{cmd}: {e}");
+        let (rc, e) = into_closed_pipe(&d, &cmd, "head -c 1 >/dev/null");
+        assert_eq!(rc, "0", "{cmd}: {e}");
         assert!(!e.contains("Broken pipe") && !e.contains("panicked"), "{cmd}: {e}");
     }
 }

@@ -5,12 +5,12 @@
 //! and the GPU refuses them. The linear and nonlinear critical speeds with them are in
 //! `stability::maxwell_dampers_linear_and_nonlinear_critical_speeds_agree`.
 
-use bogieopt::batch::{Backend, Evaluator, Isa};
+use bogieopt::batch::{Backend, Evaluator};
 use bogieopt::params::{Geometry, Model, Params};
 use bogieopt::sim::{Candidate, Outcome};
 use std::sync::Arc;
 
-use crate::common::bits;
+use crate::common::{assert_backends_agree, bits};
 
 fn run(p: Params, scenario: &str, dampers: [f64; 3]) -> Outcome {
     run_at(p, scenario, dampers, None)
@@ -102,31 +102,7 @@ fn maxwell_backends_agree() {
                 c
             })
             .collect();
-        let scalar = Evaluator::new(Backend::Scalar, Some(1)).unwrap().evaluate(&cands, None).unwrap();
-        assert!(
-            scalar.iter().all(|o| o.status.is_ok()),
-            "{:?}",
-            scalar.iter().map(|o| o.status.label()).collect::<Vec<_>>()
-        );
-        for isa in Isa::available() {
-            let simd = Evaluator::with_isa(Backend::Simd, isa, Some(2)).unwrap().evaluate(&cands, None).unwrap();
-            for (i, (a, b)) in scalar.iter().zip(&simd).enumerate() {
-                assert_eq!(bits(a), bits(b), "{model:?} {isa:?} lane {i}");
-            }
-            let f32s = Evaluator::with_isa(Backend::SimdF32, isa, Some(2)).unwrap().evaluate(&cands, None).unwrap();
-            for (i, (a, b)) in scalar.iter().zip(&f32s).enumerate() {
-                for (name, x, y, floor) in [
-                    ("wear", a.wear, b.wear, 0.0),
-                    ("comfort", a.comfort, b.comfort, 0.0),
-                    ("safety", a.safety, b.safety, 1.0),
-                ] {
-                    assert!(
-                        (x - y).abs() <= (1e-3 * x.abs()).max(floor),
-                        "{model:?} {isa:?} lane {i} {name}: {x} vs {y}"
-                    );
-                }
-            }
-        }
+        assert_backends_agree(&cands, &format!("{model:?}"));
     }
 }
 
@@ -138,13 +114,9 @@ fn bad_series_stiffness_names_the_field_and_the_gpu_refuses_it() {
         let e = Params::defaults().with_overrides(&[(path.into(), "-1".into())]).unwrap_err().to_string();
         assert!(e.contains(path) && e.contains("-1"), "{e}");
     }
-    let Some(ctx) = crate::common::gpu_context() else { return };
     let mut p = Params::defaults();
     p.track.length = 10.0;
     p.dampers.series_kz = 5e6;
-    let c = Candidate::new(Arc::new(p), "P1").unwrap();
-    let runner = bogieopt::batch::gpu::GpuRunner::new(ctx);
-    let mut ev = Evaluator::with_gpu_runner(runner, bogieopt::batch::Precision::F32, Some(1)).unwrap();
-    let e = ev.evaluate(&[c], None).unwrap_err();
+    let Some(e) = crate::common::gpu_error(Candidate::new(Arc::new(p), "P1").unwrap()) else { return };
     assert!(matches!(e, bogieopt::sim::SimError::GpuSetup(_)) && e.to_string().contains("series_k"), "{e}");
 }

@@ -126,3 +126,54 @@ impl Draw {
         self.0.gen_range(lo..hi)
     }
 }
+
+/// Candidate `c` run alone on the scalar reference with its trace (every record interval).
+pub fn trace(c: &bogieopt::sim::Candidate) -> (Outcome, Vec<bogieopt::sim::TraceRow>) {
+    let mut rows = Vec::new();
+    let mut ev = bogieopt::batch::Evaluator::new(Backend::Scalar, Some(1)).unwrap();
+    let o = ev.trace(c, Some(&mut |r: &bogieopt::sim::TraceRow| rows.push(*r))).unwrap();
+    (o, rows)
+}
+
+/// The GPU backend's (f32) error for `c`, which it must refuse before any work; None
+/// without an adapter (`gpu_context`).
+pub fn gpu_error(c: bogieopt::sim::Candidate) -> Option<bogieopt::sim::SimError> {
+    let ctx = gpu_context()?;
+    let runner = bogieopt::batch::gpu::GpuRunner::new(ctx);
+    let mut ev = bogieopt::batch::Evaluator::with_gpu_runner(runner, bogieopt::batch::Precision::F32, Some(1)).unwrap();
+    Some(ev.evaluate(&[c], None).unwrap_err())
+}
+
+/// `cands` on the scalar reference (every one must run to its end) against SIMD f64 and
+/// f32 under every instruction set: SIMD f64 the same bits in every number (the bogie's
+/// per-body numbers included), the f32 backend ok and within 1e-3 on Γw, Γc and the
+/// leading wheelset's Γw part where there is one (Γs within 1e-3 or 1 N).
+pub fn assert_backends_agree(cands: &[bogieopt::sim::Candidate], what: &str) {
+    use bogieopt::batch::{Evaluator, Isa};
+    let scalar = Evaluator::new(Backend::Scalar, Some(1)).unwrap().evaluate(cands, None).unwrap();
+    assert!(
+        scalar.iter().all(|o| o.status.is_ok()),
+        "{what}: {:?}",
+        scalar.iter().map(|o| o.status.label()).collect::<Vec<_>>()
+    );
+    let lead = |o: &Outcome| o.bogie.as_ref().map_or(o.wear, |b| b.wheelsets[0].wear.unwrap());
+    for isa in Isa::available() {
+        let simd = Evaluator::with_isa(Backend::Simd, isa, Some(2)).unwrap().evaluate(cands, None).unwrap();
+        for (i, (a, b)) in scalar.iter().zip(&simd).enumerate() {
+            assert_eq!(bits(a), bits(b), "{what} {isa:?} lane {i}");
+            assert_eq!(a.bogie, b.bogie, "{what} {isa:?} lane {i}");
+        }
+        let f32s = Evaluator::with_isa(Backend::SimdF32, isa, Some(2)).unwrap().evaluate(cands, None).unwrap();
+        for (i, (a, b)) in scalar.iter().zip(&f32s).enumerate() {
+            assert!(b.status.is_ok(), "{what} f32 lane {i}: {}", b.status.label());
+            for (name, x, y, floor) in [
+                ("wear", a.wear, b.wear, 0.0),
+                ("comfort", a.comfort, b.comfort, 0.0),
+                ("leading wear", lead(a), lead(b), 0.0),
+                ("safety", a.safety, b.safety, 1.0),
+            ] {
+                assert!((x - y).abs() <= (1e-3 * x.abs()).max(floor), "{what} {isa:?} lane {i} {name}: {x} vs {y}");
+            }
+        }
+    }
+}
