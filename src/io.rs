@@ -5,9 +5,10 @@
 //!
 //! What `--output`, `--trace` and `--out` do with what the path names:
 //! - a regular file or a new name: the bytes go to a temporary file created exclusively,
-//!   with a random name, beside it (`.bogieopt-NAME.XXXXXX.tmp`), then are renamed over
-//!   it, so a reader never sees a half-written file and an interrupted run leaves the old
-//!   one intact; a failed write removes the temporary;
+//!   with a random name, beside it (`.bogieopt-NAME.PID-HOST.XXXXXXXX.tmp`), then are
+//!   renamed over it, so a reader never sees a half-written file and an interrupted run
+//!   leaves the old one intact; a failed write removes the temporary, and the next write
+//!   of the same file removes those that killed runs on this machine left;
 //! - a symbolic link: the link is followed (to the end of a chain) and the target is
 //!   replaced atomically as above, so the link stays a link;
 //! - a fifo, character or block device or socket (`/dev/stdout`, `/dev/null`, a named
@@ -89,9 +90,32 @@ fn folder_of(path: &Path) -> &Path {
     path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
-/// A temporary-file builder for `target`: prefix, at most 64 bytes of the file's name
-/// (so a long name still leaves room for the random part), suffix.
-fn temp_in(target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+/// This machine's name as it goes into a temporary's name: letters, digits, `-` and `_`
+/// (anything else `_`), at most 32 bytes.
+fn host_tag() -> &'static str {
+    static TAG: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TAG.get_or_init(|| {
+        let raw = std::fs::read_to_string("/proc/sys/kernel/hostname")
+            .ok()
+            .or_else(|| std::env::var("HOSTNAME").ok())
+            .unwrap_or_default();
+        let tag: String = raw
+            .trim()
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+            .take(32)
+            .collect();
+        if tag.is_empty() {
+            "host".into()
+        } else {
+            tag
+        }
+    })
+}
+
+/// The start of the temporary names for `target`: the prefix and at most 64 bytes of the
+/// file's name (so a long name still leaves room for the rest), then a dot.
+fn temp_stem(target: &Path) -> String {
     let name = target.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
     let mut short: String = String::new();
     for ch in name.chars() {
@@ -100,11 +124,47 @@ fn temp_in(target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
         }
         short.push(ch);
     }
+    format!("{TEMP_PREFIX}{short}.")
+}
+
+/// A temporary file for `target`, created exclusively beside it:
+/// `.bogieopt-NAME.PID-HOST.RANDOM.tmp`. The owner's process id and machine let a later
+/// write of the same file remove the temporaries that killed runs left
+/// ([`remove_dead_temporaries`]).
+fn temp_in(target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let stem = temp_stem(target);
+    remove_dead_temporaries(folder_of(target), &stem);
     tempfile::Builder::new()
-        .prefix(&format!("{TEMP_PREFIX}{short}."))
+        .prefix(&format!("{stem}{}-{}.", std::process::id(), host_tag()))
         .suffix(TEMP_SUFFIX)
         .rand_bytes(8)
         .tempfile_in(folder_of(target))
+}
+
+/// Removes, from `dir`, the temporaries named `STEM PID-HOST.RANDOM.tmp` (regular files
+/// only, never a link) whose owner ran on this machine and is no longer alive: what a
+/// `kill -9` or a power cut left of an earlier write of the same file. A live process's
+/// temporary, another machine's (a shared cluster folder) and anything else are kept.
+/// Only where `/proc` tells which processes live (Linux); best effort, errors ignored.
+fn remove_dead_temporaries(dir: &Path, stem: &str) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let me = std::process::id();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        let Some(rest) = name.strip_prefix(stem).and_then(|r| r.strip_suffix(TEMP_SUFFIX)) else { continue };
+        let Some((owner, _random)) = rest.rsplit_once('.') else { continue };
+        let Some((pid, host)) = owner.split_once('-') else { continue };
+        let Ok(pid) = pid.parse::<u32>() else { continue };
+        if host != host_tag() || pid == me || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        if e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// Checks, before any work, that `path` can be written: its folder exists and takes a new
@@ -341,9 +401,12 @@ fn test_hook(written: &Path) {
         None => (spec.clone(), 1),
     };
     let file = written.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-    // A temporary's name is `.bogieopt-NAME.RANDOM.tmp`; it counts as `NAME.tmp`.
+    // A temporary's name is `.bogieopt-NAME.PID-HOST.RANDOM.tmp`; it counts as `NAME.tmp`.
     let file = match file.strip_prefix(TEMP_PREFIX).and_then(|f| f.strip_suffix(TEMP_SUFFIX)) {
-        Some(inner) => format!("{}.tmp", inner.rsplit_once('.').map(|(a, _)| a).unwrap_or(inner)),
+        Some(inner) => {
+            let name = inner.rsplit_once('.').and_then(|(a, _)| a.rsplit_once('.')).map(|(a, _)| a);
+            format!("{}.tmp", name.unwrap_or(inner))
+        }
         None => file,
     };
     if file != name {
@@ -503,5 +566,44 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
         assert_eq!(std::fs::read_to_string(&out).unwrap(), "scenario,cx\n");
         assert!(!std::fs::symlink_metadata(&out).unwrap().file_type().is_symlink());
+    }
+
+    /// Issue 21: a killed run's temporary stayed forever. The next write of the same file
+    /// removes the temporaries of dead processes on this machine, and keeps a live
+    /// process's, another machine's, another file's and a planted link.
+    #[test]
+    fn a_write_removes_the_temporaries_that_dead_runs_left() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out.csv");
+        let host = host_tag();
+        let me = std::process::id();
+        // No process has id 4e9 (Linux's pid_max is at most 2^22).
+        let dead = format!(".bogieopt-out.csv.4000000000-{host}.AbCdEfGh.tmp");
+        let kept = [
+            format!(".bogieopt-out.csv.{me}-{host}.AbCdEfGh.tmp"),
+            format!(".bogieopt-out.csv.4000000000-{host}x.AbCdEfGh.tmp"),
+            format!(".bogieopt-out.csv.x.4000000000-{host}.AbCdEfGh.tmp"),
+            format!(".bogieopt-other.csv.4000000000-{host}.AbCdEfGh.tmp"),
+        ];
+        std::fs::write(dir.path().join(&dead), "half").unwrap();
+        for k in &kept {
+            std::fs::write(dir.path().join(k), "live").unwrap();
+        }
+        let victim = dir.path().join("victim");
+        std::fs::write(&victim, "precious").unwrap();
+        let link = format!(".bogieopt-out.csv.4000000001-{host}.AbCdEfGh.tmp");
+        std::os::unix::fs::symlink(&victim, dir.path().join(&link)).unwrap();
+        write_atomic(&out, b"rows\n").unwrap();
+        assert!(!dir.path().join(&dead).exists(), "the dead run's temporary is removed");
+        for k in &kept {
+            assert!(dir.path().join(k).exists(), "{k} is kept");
+        }
+        assert!(std::fs::symlink_metadata(dir.path().join(&link)).is_ok(), "a link is never removed");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "rows\n");
+        // What this program's own temporaries are called: the stem, pid and host.
+        let t = temp_in(&out).unwrap();
+        let name = t.path().file_name().unwrap().to_string_lossy().to_string();
+        assert!(name.starts_with(&format!(".bogieopt-out.csv.{me}-{host}.")) && name.ends_with(".tmp"), "{name}");
     }
 }

@@ -108,12 +108,12 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
             None => Ok(()),
         })
         .map_err(cli_err)?;
-    let paired = match &compared {
+    let (paired, other_wear) = match &compared {
         Some((d, other)) => {
             let b = other.run(shard, a.study.block, &mut eval, |_k, _r| Ok(())).map_err(cli_err)?;
-            Some((*d, study::stats::paired(&values.wear_all, &b.wear_all)))
+            (Some((*d, study::stats::paired(&values.wear_all, &b.wear_all))), b.wear_all)
         }
-        None => None,
+        None => (None, Vec::new()),
     };
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
@@ -129,6 +129,9 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<()> {
     crate::errln!("{n} realisations (shard {shard} of {}), {wall:.2} s on backend {}", mc.realisations, backend.name());
     if let Some(dir) = &a.study.plots {
         montecarlo_charts(dir, &values)?;
+        if let Some((d, p)) = &paired {
+            super::study_io::compare_chart(dir, &values.wear_all, &other_wear, p, *d)?;
+        }
     }
     Ok(())
 }

@@ -71,9 +71,15 @@ pub struct OptimizeArgs {
     /// Admissible wear Γw, N (default: unbounded).
     #[arg(long, value_name = "N", value_parser = parse_positive, allow_hyphen_values = true)]
     pub wear_max: Option<f64>,
-    /// Seed of the optimiser.
+    /// Seed of the optimiser (with --seeds: the first of K).
     #[arg(long, default_value_t = 1, value_parser = super::args::parse_seed, allow_hyphen_values = true)]
     pub seed: u64,
+    /// Optimiser noise: run the whole optimisation K times, with optimiser seeds --seed ..
+    /// --seed + K − 1 (the same track), each into DIR/seed-N/, and write the spread of V*,
+    /// d*, Γw(d*) and Γ_rel over the seeds to DIR/seeds.md and DIR/seeds.json. Rerun the
+    /// same command to continue: finished seeds are kept, an interrupted one resumes.
+    #[arg(long, value_name = "K", allow_hyphen_values = true, conflicts_with = "resume")]
+    pub seeds: Option<String>,
     /// Seed of the track irregularities (one realisation shared by all candidates).
     #[arg(long, value_name = "N", value_parser = super::args::parse_seed, allow_hyphen_values = true)]
     pub track_seed: Option<u64>,
@@ -132,9 +138,12 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
 }
 
 pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
+    if let Some(k) = &a.seeds {
+        return run_seeds(&a, k);
+    }
     // Everything is validated before the output folder is touched, so a rejected command
     // never overwrites the checkpoint of an interrupted run.
-    let (mut ck, dir, flag) = match &a.resume {
+    let (ck, dir, flag) = match &a.resume {
         Some(dir) => {
             let other: Vec<String> = a
                 .explicit
@@ -162,6 +171,24 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
             (Checkpoint::new(s, params), a.out.clone(), "--out")
         }
     };
+    let (ck, _route, written) = execute(ck, &dir, flag, true)?;
+    let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
+    crate::io::print_stdout(&table4_markdown(&results))?;
+    crate::errln!("wrote {}/{{{}}}", dir.display(), written.join(", "));
+    Ok(())
+}
+
+/// Runs (or resumes, `flag` = `--resume`) the optimisation of `ck` in `dir` and writes its
+/// outputs there; returns the finished checkpoint, the route comparison of a route run
+/// and the names written. `show`: a progress bar per scenario and the route table on
+/// standard error.
+fn execute(
+    mut ck: Checkpoint,
+    dir: &Path,
+    flag: &str,
+    show: bool,
+) -> anyhow::Result<(Checkpoint, Option<RouteComparison>, Vec<&'static str>)> {
+    let dir = dir.to_path_buf();
     if let Ok(m) = std::fs::metadata(&dir) {
         if !m.is_dir() {
             return Err(usage(format!("{flag}: {} is not a folder", dir.display())));
@@ -189,7 +216,7 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
     let bars: std::collections::HashMap<String, indicatif::ProgressBar> = ck
         .scenarios
         .iter()
-        .filter(|e| e.result.is_none())
+        .filter(|e| show && e.result.is_none())
         .map(|e| {
             let b = multi.add(indicatif::ProgressBar::new(0));
             b.set_style(style.clone());
@@ -222,15 +249,103 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
         b.finish_and_clear();
     }
     let mut written = write_outputs(&dir, &ck, start.elapsed().as_secs_f64())?;
-    if let Some(cmp) = route_comparison(&ck, &mut evaluator)? {
+    let route = route_comparison(&ck, &mut evaluator)?;
+    if let Some(cmp) = &route {
         write_atomic(&dir.join("route.md"), cmp.markdown().as_bytes())?;
         write_atomic(&dir.join("route.json"), serde_json::to_string_pretty(&cmp)?.as_bytes())?;
         written.extend(["route.md", "route.json"]);
-        crate::err!("{}", cmp.markdown());
+        if show {
+            crate::err!("{}", cmp.markdown());
+        }
     }
-    let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
-    crate::io::print_stdout(&table4_markdown(&results))?;
-    crate::errln!("wrote {}/{{{}}}", dir.display(), written.join(", "));
+    Ok((ck, route, written))
+}
+
+/// Largest K of `--seeds`.
+const SEEDS_MAX: u64 = 1000;
+
+/// `--seeds K`: the optimisation with optimiser seeds --seed .. --seed + K − 1, each in
+/// DIR/seed-N (a finished one is kept, an interrupted one resumed, one with other
+/// settings refused before any work), then their spread in DIR/seeds.{md,json}.
+fn run_seeds(a: &OptimizeArgs, k: &str) -> anyhow::Result<()> {
+    let k: u64 = k.trim().parse().ok().filter(|k| (1..=SEEDS_MAX).contains(k)).ok_or_else(|| {
+        usage(format!("--seeds {k}: not allowed: a whole number of optimiser seeds, 1 <= K <= {SEEDS_MAX}"))
+    })?;
+    let last = a.seed.checked_add(k - 1).filter(|l| *l < 1 << 63).ok_or_else(|| {
+        usage(format!("--seeds {k} from --seed {}: the last seed passes 2^63; choose a smaller --seed", a.seed))
+    })?;
+    let params = a.run.params()?;
+    let base = settings(a)?;
+    check_settings(&base, &params, Origin::Flags)?;
+    let dir = a.out.clone();
+    if let Ok(m) = std::fs::metadata(&dir) {
+        if !m.is_dir() {
+            return Err(usage(format!("--out: {} is not a folder", dir.display())));
+        }
+    }
+    std::fs::create_dir_all(&dir).map_err(|e| usage(format!("--out: cannot create {}: {e}", dir.display())))?;
+    let _lock = super::lock::FolderLock::acquire(&dir, "--out")?;
+    for f in ["seeds.md", "seeds.json"] {
+        crate::io::check_writable(&dir.join(f), "--out")?;
+    }
+    // Every seed's folder is checked before any work: a checkpoint there must be this
+    // seed's run (same settings and parameters), which is then continued or kept.
+    let mut plan = Vec::new();
+    for seed in a.seed..=last {
+        let sub = dir.join(format!("seed-{seed}"));
+        let s = OptimizeSettings { seed, ..base.clone() };
+        let ck_path = sub.join(CHECKPOINT);
+        let ck = if ck_path.exists() {
+            let ck = read_checkpoint(&sub)?;
+            // The thread count changes how, not what, is computed.
+            if (OptimizeSettings { threads: s.threads, ..ck.settings.clone() }) != s || ck.params != params {
+                return Err(usage(format!(
+                    "--seeds: {} holds a run with other settings or parameters than seed {seed} of this command: choose another --out, or remove that folder",
+                    sub.display()
+                )));
+            }
+            Some(ck)
+        } else {
+            None
+        };
+        plan.push((seed, sub, s, ck));
+    }
+    let bar = super::progress::bar(k, "optimiser seeds");
+    let mut runs = Vec::new();
+    let start = std::time::Instant::now();
+    for (seed, sub, s, ck) in plan {
+        bar.set_message(format!("seed {seed}"));
+        let (ck, flag) = match ck {
+            Some(ck) => (ck, "--resume"),
+            None => (Checkpoint::new(s, params.clone()), "--out"),
+        };
+        let (ck, route, _) = execute(ck, &sub, flag, false)?;
+        let results: Vec<ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.clone()).collect();
+        runs.push((results, route.and_then(|r| r.switching_gain_percent)));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let seeds: Vec<u64> = (a.seed..=last).collect();
+    let spreads = crate::design::seeds::spread(&seeds, &runs, ROUTE_ENTRY);
+    let mut md =
+        format!("# Optimiser noise: {k} optimiser seeds ({} – {last}), track seed {}\n\n", a.seed, base.track_seed);
+    md.push_str(&crate::design::seeds::markdown(&spreads));
+    let json = json!({
+        "seeds": seeds,
+        "scenarios": spreads,
+        "settings": OptimizeSettings { seed: a.seed, ..base },
+        "note": "each seed's run is in seed-N/; spreads are over the seeds with a feasible design (sample sd, divisor n - 1)",
+        "units": {"v_max": "m/s", "d_star": "N s/m", "wear": "N", "wear_gain_percent": "%", "switching_gain_percent": "%"},
+    });
+    write_atomic(&dir.join("seeds.md"), md.as_bytes())?;
+    write_atomic(&dir.join("seeds.json"), (serde_json::to_string_pretty(&json)? + "\n").as_bytes())?;
+    crate::io::print_stdout(&md)?;
+    crate::errln!(
+        "{k} seeds in {:.1} s; wrote {}/{{seeds.md, seeds.json, seed-{}/ .. seed-{last}/}}",
+        start.elapsed().as_secs_f64(),
+        dir.display(),
+        a.seed
+    );
     Ok(())
 }
 

@@ -287,3 +287,29 @@ pub fn montecarlo_charts(dir: &Path, v: &study::montecarlo::Values) -> anyhow::R
     write_chart(dir, "convergence", sp::convergence(&c, "Running mean of Γw over realisations", "mean Γw (N)"))?;
     Ok(())
 }
+
+/// The chart of `--compare`: the histogram of the paired Γw differences (the study's
+/// design minus the compared one, realisation by realisation, where both ran) with their
+/// mean, its 95 % interval and zero marked: `compare.png` / `compare.svg`.
+pub fn compare_chart(
+    dir: &Path,
+    a: &[f64],
+    b: &[f64],
+    p: &study::stats::Paired,
+    compared: [f64; 3],
+) -> anyhow::Result<()> {
+    use crate::report::study_plots as sp;
+    let d: Vec<f64> = a.iter().zip(b).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| x - y).collect();
+    let panel = sp::HistPanel {
+        values: &d,
+        title: format!("paired Γw differences, {} pairs; compared lower on {}", p.n, p.b_lower),
+        x_desc: format!("Γw(study) − Γw({:e}, {:e}, {:e}) (N)", compared[0], compared[1], compared[2]),
+        marks: vec![
+            ("mean".into(), p.mean),
+            ("95 % CI low".into(), p.ci95[0]),
+            ("95 % CI high".into(), p.ci95[1]),
+            ("zero".into(), 0.0),
+        ],
+    };
+    write_chart(dir, "compare", sp::histograms(&[panel]))
+}

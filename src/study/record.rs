@@ -69,12 +69,54 @@ impl Header {
 
 /// FNV-1a, 64 bit: a stable hash (unlike `std`'s, which may change between releases).
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv1a64_update(0xcbf2_9ce4_8422_2325, bytes)
+}
+
+/// FNV-1a 64 continued from the hash `h` over `bytes`.
+pub fn fnv1a64_update(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     h
+}
+
+/// The end of a study file (CSV: a last line `# bogieopt-end {check JSON}`; JSON: the
+/// `"check"` member): how many rows it holds and a hash of the header and of every row as
+/// written. `merge` refuses a file whose rows or header were edited after
+/// the study wrote it, or that was cut short (a hash against accidents, not a signature).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Check {
+    pub rows: u64,
+    pub fnv1a: String,
+}
+
+/// The first line of a CSV study file, before its header JSON.
+pub const CSV_HEAD: &str = "# bogieopt-study ";
+/// The last line of a CSV study file, before its [`Check`] JSON.
+pub const CSV_END: &str = "# bogieopt-end ";
+
+/// The running hash of a study file's contents: seeded by the whole header (kind, id,
+/// shard, point count, columns, spec), fed
+/// each row's text (its CSV line, or its JSON object as written) and a newline.
+#[derive(Clone, Copy, Debug)]
+struct ContentHash {
+    h: u64,
+    rows: u64,
+}
+
+impl ContentHash {
+    fn new(header: &Header) -> ContentHash {
+        let h = serde_json::to_string(header).expect("header serialises");
+        ContentHash { h: fnv1a64_update(fnv1a64(h.as_bytes()), b"\n"), rows: 0 }
+    }
+    fn push(&mut self, text: &str) {
+        self.h = fnv1a64_update(fnv1a64_update(self.h, text.as_bytes()), b"\n");
+        self.rows += 1;
+    }
+    fn check(&self) -> Check {
+        Check { rows: self.rows, fnv1a: format!("{:016x}", self.h) }
+    }
 }
 
 /// One point's inputs and results. The row keeps its CSV line (inputs as texts, in
@@ -244,7 +286,7 @@ pub struct RowWriter<W: Write> {
     w: W,
     format: Format,
     columns: Vec<String>,
-    rows: u64,
+    hash: ContentHash,
 }
 
 impl<W: Write> RowWriter<W> {
@@ -252,35 +294,42 @@ impl<W: Write> RowWriter<W> {
         let h = serde_json::to_string(header).expect("header serialises");
         match format {
             Format::Csv => {
-                writeln!(w, "# bogieopt-study {h}")?;
+                writeln!(w, "{CSV_HEAD}{h}")?;
                 let mut cols = header.columns.clone();
                 cols.extend(OUT_COLS.iter().map(|c| c.to_string()));
                 writeln!(w, "{}", cols.join(","))?;
             }
             Format::Json => write!(w, "{{\"study\":{h},\n\"results\":[")?,
         }
-        Ok(RowWriter { w, format, columns: header.columns.clone(), rows: 0 })
+        Ok(RowWriter { w, format, columns: header.columns.clone(), hash: ContentHash::new(header) })
     }
 
     pub fn push(&mut self, r: &Row) -> std::io::Result<()> {
         match self.format {
-            Format::Csv => writeln!(self.w, "{}", r.csv())?,
+            Format::Csv => {
+                writeln!(self.w, "{}", r.csv())?;
+                self.hash.push(r.csv());
+            }
             Format::Json => {
-                let sep = if self.rows == 0 { "\n" } else { ",\n" };
-                write!(self.w, "{sep}{}", row_json(&self.columns, r))?
+                let sep = if self.hash.rows == 0 { "\n" } else { ",\n" };
+                let text = row_json(&self.columns, r).to_string();
+                write!(self.w, "{sep}{text}")?;
+                self.hash.push(&text);
             }
         }
-        self.rows += 1;
         Ok(())
     }
 
-    /// Closes the file (`summary` goes into a JSON file only) and returns the writer.
+    /// Closes the file with its [`Check`] (`summary` goes into a JSON file only) and
+    /// returns the writer.
     pub fn finish(mut self, summary: Option<&Value>) -> std::io::Result<W> {
-        if self.format == Format::Json {
-            match summary {
-                Some(s) => write!(self.w, "\n],\n\"summary\":{s}}}\n")?,
-                None => write!(self.w, "\n]}}\n")?,
-            }
+        let check = serde_json::to_string(&self.hash.check()).expect("check serialises");
+        match self.format {
+            Format::Csv => writeln!(self.w, "{CSV_END}{check}")?,
+            Format::Json => match summary {
+                Some(s) => write!(self.w, "\n],\n\"summary\":{s},\n\"check\":{check}}}\n")?,
+                None => write!(self.w, "\n],\n\"check\":{check}}}\n")?,
+            },
         }
         self.w.flush()?;
         Ok(self.w)
@@ -307,7 +356,9 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
         let results =
             v.get("results").and_then(|r| r.as_array()).ok_or_else(|| bad("has no \"results\" array".into()))?;
         let mut rows = Vec::with_capacity(results.len());
+        let mut hash = ContentHash::new(&header);
         for (i, r) in results.iter().enumerate() {
+            hash.push(&r.to_string());
             let f = |k: &str| -> Result<f64, StudyError> {
                 match r.get(k) {
                     Some(Value::Null) => Ok(f64::NAN),
@@ -353,27 +404,83 @@ pub fn parse_study_file(name: &str, text: &str) -> Result<StudyFile, StudyError>
             ];
             rows.push(Row::assemble(&input, v, &status, w));
         }
+        let check = match v.get("check") {
+            Some(c) => {
+                Some(serde_json::from_value::<Check>(c.clone()).map_err(|e| bad(format!("damaged \"check\" ({e})")))?)
+            }
+            None => None,
+        };
+        verify(name, &header, check, hash)?;
         return Ok(StudyFile { header, format: Format::Json, rows });
     }
     let mut lines = text.lines().enumerate();
     let (_, first) = lines.next().ok_or_else(|| bad("is empty".into()))?;
-    let h = first.strip_prefix("# bogieopt-study ").ok_or_else(|| {
+    let h = first.strip_prefix(CSV_HEAD).ok_or_else(|| {
         bad("does not start with `# bogieopt-study`: it was not written by `map` or `montecarlo --output`".into())
     })?;
     let header: Header = serde_json::from_str(h).map_err(|e| bad(format!("damaged study header ({e})")))?;
     let mut rows = Vec::with_capacity(header.shard().map_or(0, |s| s.len_of(header.total)).min(1 << 20) as usize);
+    let mut hash = ContentHash::new(&header);
     let mut seen_columns = false;
+    let mut check: Option<(usize, Check)> = None;
     for (ln, line) in lines {
+        if let Some(c) = line.strip_prefix(CSV_END) {
+            let c: Check =
+                serde_json::from_str(c).map_err(|e| bad(format!("line {}: damaged end line ({e})", ln + 1)))?;
+            check = Some((ln, c));
+            continue;
+        }
         if line.trim().is_empty() || line.starts_with('#') {
             continue;
+        }
+        if let Some((end, _)) = check {
+            return Err(bad(format!(
+                "line {}: rows after the end line (line {}): merge only files as a study wrote them",
+                ln + 1,
+                end + 1
+            )));
         }
         if !seen_columns {
             seen_columns = true;
             continue;
         }
         rows.push(Row::from_csv(line, header.columns.len()).map_err(|e| bad(format!("line {}: {e}", ln + 1)))?);
+        hash.push(line);
     }
+    verify(name, &header, check.map(|c| c.1), hash)?;
     Ok(StudyFile { header, format: Format::Csv, rows })
+}
+
+/// Refuses a study file whose header id is not its spec's hash, that has no end check,
+/// or whose rows and header do not hash to its check.
+fn verify(name: &str, header: &Header, check: Option<Check>, hash: ContentHash) -> Result<(), StudyError> {
+    let bad = |msg: String| StudyError::Merge(format!("{name}: {msg}"));
+    let id = format!("{:016x}", fnv1a64(header.spec.to_string().as_bytes()));
+    if header.id != id {
+        return Err(bad(format!(
+            "its study id {} is not the hash of its spec ({id}): the header was edited; merge only files as a study wrote them",
+            header.id
+        )));
+    }
+    let Some(check) = check else {
+        return Err(bad(
+            "has no end check (a CSV's last line `# bogieopt-end`, a JSON file's \"check\"): cut short, or written by an older bogieopt (run the shard again)".into(),
+        ));
+    };
+    let got = hash.check();
+    if check.rows != got.rows {
+        return Err(bad(format!(
+            "its end check counts {} rows, the file holds {}: rows were added or removed after the study wrote it",
+            check.rows, got.rows
+        )));
+    }
+    if check.fnv1a != got.fnv1a {
+        return Err(bad(format!(
+            "its rows or header do not match its end check (hash {} written, {} read): the file was edited after the study wrote it; run the shard again",
+            check.fnv1a, got.fnv1a
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -409,5 +516,60 @@ mod tests {
         assert!(e.contains("`y` (max_y_over_q) is not a number"), "{e}");
         let e = Row::from_csv("P1,1e5,low,1.2,1,3,4,ok,5,6,7,8,9,10,z", 3).unwrap_err();
         assert!(e.contains("`z` (wear_flange_N) is not a number"), "{e}");
+    }
+
+    fn file(format: Format) -> String {
+        let h = Header::new(
+            "map",
+            json!({"cy": [0.0, 1e3], "backend": "simd"}),
+            Shard { index: 1, count: 2 },
+            4,
+            vec!["scenario".into(), "cx".into(), "track.vertical".into()],
+        );
+        let mut w = RowWriter::new(Vec::new(), format, &h).unwrap();
+        for r in [row("ok", 1.5), row("failed: derailed", f64::NAN)] {
+            w.push(&r).unwrap();
+        }
+        String::from_utf8(w.finish(None).unwrap()).unwrap()
+    }
+
+    /// Issue 21: a study file reads back whole, and `merge` refuses one whose rows or
+    /// header were edited after the study wrote it (one digit of a result, a status, a
+    /// row dropped, the point count, the study id), or that has lost its end check.
+    #[test]
+    fn an_edited_study_file_is_refused() {
+        for format in [Format::Csv, Format::Json] {
+            let text = file(format);
+            let f = parse_study_file("s", &text).unwrap();
+            assert_eq!(f.rows.len(), 2);
+            assert_eq!(f.rows[0], row("ok", 1.5));
+            let edits: Vec<(String, &str)> = vec![
+                (text.replacen("1.5", "1.4", 1), "do not match its end check"),
+                (text.replacen("derailed", "ok", 1), "do not match its end check"),
+                (text.replacen("\"total\":4", "\"total\":6", 1), "do not match its end check"),
+                (text.replacen("\"backend\":\"simd\"", "\"backend\":\"scalar\"", 1), "is not the hash of its spec"),
+                (text.replacen("\"rows\":2", "\"rows\":3", 1), "counts 3 rows, the file holds 2"),
+            ];
+            for (edited, want) in edits {
+                assert_ne!(edited, text);
+                let e = parse_study_file("s", &edited).unwrap_err().to_string();
+                assert!(e.contains(want), "{format:?}: {e}");
+            }
+            let cut: String = match format {
+                Format::Csv => text.lines().filter(|l| !l.starts_with(CSV_END)).map(|l| format!("{l}\n")).collect(),
+                Format::Json => text.replacen(",\n\"check\":", ",\n\"other\":", 1),
+            };
+            let e = parse_study_file("s", &cut).unwrap_err().to_string();
+            assert!(e.contains("has no end check"), "{format:?}: {e}");
+        }
+        // CSV: a row dropped, and a row after the end line.
+        let text = file(Format::Csv);
+        let lines: Vec<&str> = text.lines().collect();
+        let dropped = [lines[0], lines[1], lines[3], lines[4]].join("\n");
+        let e = parse_study_file("s", &dropped).unwrap_err().to_string();
+        assert!(e.contains("counts 2 rows, the file holds 1"), "{e}");
+        let after = format!("{text}{}\n", lines[2]);
+        let e = parse_study_file("s", &after).unwrap_err().to_string();
+        assert!(e.contains("rows after the end line"), "{e}");
     }
 }

@@ -397,3 +397,64 @@ fn stability_outputs_agree_and_bad_input_is_refused() {
         assert!(!out.exists(), "{args:?} wrote its output");
     }
 }
+
+/// Issue 21: `optimize --seeds K` runs the optimisation with K optimiser seeds, each the
+/// run that `--seed N` alone gives (the same d*, bit for bit), and reports their spread:
+/// the mean and sample sd of Γw(d*) equal a hand computation over the seeds' summaries.
+/// A rerun keeps the finished seeds; a seed folder of another run and K = 0 are refused.
+#[test]
+fn optimize_seeds_reports_the_spread_of_the_seeds_runs() {
+    let d = tmpdir("seeds");
+    let common =
+        ["optimize", "--scenario", "P4", "--pop", "4", "--generations", "3", "--length", "10", "--run-in", "5"];
+    let out = d.join("noise");
+    let with = |extra: &[&str]| -> Vec<String> { common.iter().chain(extra).map(|s| s.to_string()).collect() };
+    let args = with(&["--seeds", "3", "--seed", "4", "--out", out.to_str().unwrap()]);
+    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let o = bogieopt(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json =
+        |p: PathBuf| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
+    let seeds = json(out.join("seeds.json"));
+    assert_eq!(seeds["seeds"], serde_json::json!([4, 5, 6]));
+    let sp = &seeds["scenarios"][0];
+    assert_eq!(sp["scenario"], "P4");
+    // Seed 5 alone, in its own folder: the same run as seed-5/.
+    let alone = d.join("alone");
+    let args5 = with(&["--seed", "5", "--out", alone.to_str().unwrap()]);
+    let o = bogieopt(&args5.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json(alone.join("summary.json"))["d_star"], json(out.join("seed-5/summary.json"))["d_star"]);
+    // The spread by hand from the three summaries.
+    let wears: Vec<f64> = (4..=6)
+        .filter_map(|s| json(out.join(format!("seed-{s}/summary.json")))["optimized"]["wear"].as_f64())
+        .collect();
+    assert_eq!(sp["feasible"].as_u64(), Some(wears.len() as u64));
+    assert!(wears.len() >= 2, "at least two seeds find a feasible design: {wears:?}");
+    let n = wears.len() as f64;
+    let mean = wears.iter().sum::<f64>() / n;
+    let sd = (wears.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let w = &sp["wear"];
+    assert!((w["mean"].as_f64().unwrap() - mean).abs() <= 1e-12 * mean, "{w} vs {mean}");
+    assert!((w["std"].as_f64().unwrap() - sd).abs() <= 1e-9 * mean + 1e-15, "{w} vs {sd}");
+    let md = std::fs::read_to_string(out.join("seeds.md")).unwrap();
+    assert!(md.contains("| P4 | 5 |"), "{md}");
+    // A rerun keeps every finished seed: the same spread.
+    let before = std::fs::read_to_string(out.join("seeds.json")).unwrap();
+    let o = bogieopt(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(out.join("seeds.json")).unwrap(), before);
+    // Another run's folder in the way, and K = 0: exit 2 naming the flag, before any work.
+    let mut other = with(&["--seeds", "3", "--seed", "4", "--out", out.to_str().unwrap()]);
+    other[4] = "6".into(); // --pop 6
+    assert_eq!(other[3], "--pop");
+    let o = bogieopt(&other.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--seeds") && stderr(&o).contains("seed-4"), "{}", stderr(&o));
+    for k in ["0", "-1", "x", "1001"] {
+        let bad = with(&["--seeds", k, "--out", d.join("bad").to_str().unwrap()]);
+        let o = bogieopt(&bad.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        assert_eq!(o.status.code(), Some(2), "--seeds {k}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("--seeds {k}")), "{}", stderr(&o));
+    }
+}

@@ -607,29 +607,29 @@ fn a_bracket_tolerance_below_the_float_spacing_is_refused() {
 fn a_shard_header_with_a_huge_count_is_refused_without_allocating_by_it() {
     // Before: `1/100000000` allocated a slot per shard (4.8 GB, then abort) and
     // `1/18446744073709551615` panicked with "capacity overflow".
+    // Such shards are real: `map --shard 1/N` of a small map writes one (an edited header
+    // is refused by its end check before this).
     let d = tmpdir("merge-count");
-    let shard = d.join("s.csv");
-    let o = run(&[
-        "map",
-        "--cy",
-        "0,1e3",
-        "--speed",
-        "20",
-        "--length",
-        "5",
-        "--run-in",
-        "0",
-        "--shard",
-        "1/2",
-        "--output",
-        s(&shard),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = std::fs::read_to_string(&shard).unwrap();
-    assert!(text.contains("\"shard\":\"1/2\""), "{text}");
     for n in ["100000000", "18446744073709551615"] {
         let f = d.join(format!("s{n}.csv"));
-        std::fs::write(&f, text.replace("\"shard\":\"1/2\"", &format!("\"shard\":\"1/{n}\""))).unwrap();
+        let sh = format!("1/{n}");
+        let o = run(&[
+            "map",
+            "--cy",
+            "0,1e3",
+            "--speed",
+            "20",
+            "--length",
+            "5",
+            "--run-in",
+            "0",
+            "--shard",
+            &sh,
+            "--output",
+            s(&f),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(std::fs::read_to_string(&f).unwrap().contains(&format!("\"shard\":\"{sh}\"")));
         assert_user_error(&["merge", s(&f), "--output", s(&d.join("m.csv"))], &["missing", n], Duration::from_secs(20));
     }
 }
@@ -1244,4 +1244,46 @@ fn a_full_disk_on_a_studys_standard_output_is_named() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("standard output") && !e.contains("panicked"), "{e}");
+}
+
+/// Before: a killed `map --output` left its full-size temporary beside the output forever.
+/// Now a run killed after writing its rows (before the rename) leaves the old output
+/// intact and its temporary behind, and the next write of that output removes it.
+#[test]
+fn a_killed_studys_temporary_is_removed_by_the_next_run() {
+    let d = tmpdir("stale-temporary");
+    let out = d.join("out.csv");
+    std::fs::write(&out, "old\n").unwrap();
+    let args = [
+        "map",
+        "--cy",
+        "0,1e3",
+        "--speed",
+        "20",
+        "--irregularity",
+        "low",
+        "--length",
+        "20",
+        "--run-in",
+        "5",
+        "--output",
+        s(&out),
+    ];
+    let temps = || -> Vec<String> {
+        std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .filter(|n| n.starts_with(".bogieopt-out.csv.") && n.ends_with(".tmp"))
+            .collect()
+    };
+    let o = run_env(&args, &[("BOGIEOPT_TEST_ABORT_AFTER", "out.csv.tmp")], Duration::from_secs(120)).unwrap();
+    assert!(!o.status.success(), "the hook aborts: {}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old\n", "the old output is intact");
+    let left = temps();
+    assert_eq!(left.len(), 1, "the killed run left its temporary: {left:?}");
+    assert!(std::fs::read_to_string(d.join(&left[0])).unwrap().contains("# bogieopt-end"), "with every row");
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(temps().is_empty(), "the next run removed it: {:?}", temps());
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("# bogieopt-study"));
 }

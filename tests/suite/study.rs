@@ -69,7 +69,7 @@ fn montecarlo_realisation_k_is_the_batch_row_with_that_seed_and_realisation() {
     let batch = String::from_utf8(o.stdout).unwrap();
     let batch_rows: Vec<&str> = batch.lines().skip(1).collect();
     let mc_text = read(&mc);
-    let mc_rows: Vec<&str> = mc_text.lines().skip(2).collect();
+    let mc_rows: Vec<&str> = mc_text.lines().skip(2).filter(|l| !l.starts_with('#')).collect();
     assert_eq!(mc_rows.len(), 3);
     // Same columns, same order, same shortest round-trip numbers: equal text is equal bits.
     assert_eq!(mc_text.lines().nth(1).unwrap(), batch.lines().next().unwrap(), "header columns");
@@ -153,7 +153,8 @@ fn map_shards_merge_into_the_unsharded_file_byte_for_byte() {
     }
     // The whole map is the 12 points in the documented order: cy fastest, then speed.
     let t = read(&d.join("whole.csv"));
-    let rows: Vec<Vec<&str>> = t.lines().skip(2).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> =
+        t.lines().skip(2).filter(|l| !l.starts_with('#')).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 12);
     assert_eq!((rows[1][2], rows[1][4], rows[1][6]), ("10000", "20", "low"));
     assert_eq!((rows[3][2], rows[3][4], rows[3][6]), ("0", "40", "low"));
@@ -210,9 +211,31 @@ fn merge_refuses_missing_duplicate_foreign_and_truncated_shards() {
     let cut = d.join("cut.csv");
     let text = read(Path::new(&b));
     let keep: Vec<&str> = text.lines().collect();
-    std::fs::write(&cut, keep[..keep.len() - 1].join("\n") + "\n").unwrap();
+    // The last row cut, the end check kept; and the end check cut too.
+    let (rows, end) = (&keep[..keep.len() - 2], keep[keep.len() - 1]);
+    std::fs::write(&cut, rows.join("\n") + "\n" + end + "\n").unwrap();
     let e = refused(&["merge", &a, &s(&cut)]);
-    assert!(e.contains("holds 5 rows") && e.contains("has 6"), "{e}");
+    assert!(e.contains("counts 6 rows, the file holds 5"), "{e}");
+    std::fs::write(&cut, rows.join("\n") + "\n").unwrap();
+    let e = refused(&["merge", &a, &s(&cut)]);
+    assert!(e.contains("has no end check"), "{e}");
+    // Issue 21: a hand-edited result, and a shard of another study relabelled with this
+    // study's id (its rows kept), are refused; before, both merged.
+    let edited = d.join("edited.csv");
+    let row = keep[3];
+    let fields: Vec<&str> = row.split(',').collect();
+    let wear = fields[8];
+    let forged_row = row.replacen(&format!(",{wear},"), &format!(",{},", wear.parse::<f64>().unwrap() * 0.9), 1);
+    assert_ne!(forged_row, row);
+    std::fs::write(&edited, text.replacen(row, &forged_row, 1)).unwrap();
+    let e = refused(&["merge", &a, &s(&edited)]);
+    assert!(e.contains("edited.csv") && e.contains("do not match its end check"), "{e}");
+    let relabelled = d.join("relabelled.csv");
+    let id_of = |t: &str| t.split("\"id\":\"").nth(1).unwrap()[..16].to_string();
+    let other_text = read(Path::new(&other));
+    std::fs::write(&relabelled, other_text.replacen(&id_of(&other_text), &id_of(&text), 1)).unwrap();
+    let e = refused(&["merge", &a, &s(&relabelled)]);
+    assert!(e.contains("is not the hash of its spec"), "{e}");
     let junk = d.join("junk.csv");
     std::fs::write(&junk, "scenario,cx\nP1,1\n").unwrap();
     assert!(refused(&["merge", &s(&junk)]).contains("bogieopt-study"));
