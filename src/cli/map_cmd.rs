@@ -43,6 +43,18 @@ pub struct MapArgs {
     /// Print JSON rows ({"study": ..., "results": [...]}) instead of CSV on standard output.
     #[arg(long)]
     pub json: bool,
+    /// A second design CX,CY,CZ (N s/m) run at every scenario, track, seed and speed of the
+    /// map: each point's Γw minus that design's on the same track, paired over the seeds
+    /// (mean, sd, se, 95 % CI, how many seeds the compared design wore less on, a paired
+    /// t-test) per point without its seed. A summary on standard error, the table in
+    /// --compare-output, the chart of the mean difference in --plots (compare.png). Its
+    /// rows are not written. Needs the whole map (no --shard).
+    #[arg(long, value_name = "CX,CY,CZ", value_parser = super::args::parse_damping, allow_hyphen_values = true)]
+    pub compare: Option<[f64; 3]>,
+    /// Write the --compare table here (atomically): JSON if the name ends in .json, CSV
+    /// otherwise.
+    #[arg(long, value_name = "FILE", requires = "compare")]
+    pub compare_output: Option<PathBuf>,
     #[command(flatten)]
     pub study: StudyOptions,
     #[command(flatten)]
@@ -103,14 +115,41 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
         )?;
         crate::io::check_folder(dir, "--plots")?;
     }
+    // The compared design: checked (and the whole-map rule) before any output is touched.
+    let compared = match a.compare {
+        Some(b) if shard != Shard::ALL => {
+            return Err(usage(format!(
+                "--compare {},{},{}: the paired comparison needs the whole map (no --shard)",
+                b[0], b[1], b[2]
+            )))
+        }
+        Some(b) => {
+            super::study_io::check_kept(
+                n,
+                "--compare",
+                "Γw of every point, for the pairs",
+                "map fewer points, or compare designs with montecarlo --compare",
+            )?;
+            Some((b, map.compared(b, &base).map_err(cli_err)?))
+        }
+        None => None,
+    };
+    if let Some(p) = &a.compare_output {
+        crate::io::check_writable(p, "--compare-output")?;
+    }
     let (format, sink) = Sink::open(a.output.as_deref(), a.json)?;
     let mut w = RowWriter::new(sink, format, &header)?;
     let mut rows: Vec<Row> = Vec::new();
     let mut best: Option<Row> = None;
     let start = std::time::Instant::now();
-    let (bar, mut eval) = evaluator(&a.exec, backend, n)?;
+    let extra = compared.as_ref().map_or(0, |(_, c)| c.total());
+    let (bar, mut eval) = evaluator(&a.exec, backend, n + extra)?;
+    let mut wear: Vec<f64> = Vec::new();
     map.run(shard, a.study.block, &mut eval, |_j, r| {
         w.push(&r).map_err(|e| study::StudyError::Io(e.to_string()))?;
+        if compared.is_some() {
+            wear.push(if r.is_ok() { r.wear } else { f64::NAN });
+        }
         if r.is_ok() && best.as_ref().is_none_or(|b| r.wear < b.wear) {
             best = Some(r.clone());
         }
@@ -120,9 +159,29 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
         Ok(())
     })
     .map_err(cli_err)?;
+    let comparison = match &compared {
+        Some((b, other)) => {
+            let mut reference = Vec::with_capacity(other.total() as usize);
+            other
+                .run(Shard::ALL, a.study.block, &mut eval, |_j, r| {
+                    reference.push(if r.is_ok() { r.wear } else { f64::NAN });
+                    Ok(())
+                })
+                .map_err(cli_err)?;
+            Some(study::map::compare(&map.spec, &wear, &reference, *b))
+        }
+        None => None,
+    };
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     w.finish(None)?.commit()?;
+    if let (Some(c), Some(p)) = (&comparison, &a.compare_output) {
+        let text = match study::Format::of_path(p) {
+            study::Format::Json => serde_json::to_string_pretty(&c.json())? + "\n",
+            study::Format::Csv => c.csv(),
+        };
+        crate::io::write_atomic(p, text.as_bytes())?;
+    }
     crate::errln!(
         "{n} points (shard {shard} of a {}-point map), {wall:.2} s on backend {}",
         map.total(),
@@ -135,10 +194,44 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
             describe(&header.columns, &b.input().map(str::to_string).collect::<Vec<_>>())
         );
     }
+    if let Some(c) = &comparison {
+        crate::errln!("{}", compare_summary(c));
+    }
     if let Some(dir) = &a.study.plots {
         map_charts(dir, &map.spec, &rows)?;
+        if let Some(c) = &comparison {
+            super::study_io::map_compare_chart(dir, c)?;
+        }
     }
     Ok(())
+}
+
+/// The comparison in a few lines: where the compared design wears less, how surely.
+fn compare_summary(c: &study::map::MapComparison) -> String {
+    let b = c.design;
+    let groups = c.paired.len();
+    let lower = c.paired.iter().filter(|p| p.mean > 0.0).count();
+    let surely = c.paired.iter().filter(|p| p.ci95[0] > 0.0).count();
+    let surely_not = c.paired.iter().filter(|p| p.ci95[1] < 0.0).count();
+    let mut s = format!(
+        "against {:e},{:e},{:e} N s/m on the same tracks ({} seed(s) per point): the compared design wears less in the mean at {lower} of {groups} points",
+        b[0], b[1], b[2], c.seeds
+    );
+    if c.seeds >= 2 {
+        s.push_str(&format!(
+            "; the 95 % CI of Γw(point) − Γw(compared) lies above zero at {surely} and below zero at {surely_not}"
+        ));
+    }
+    let best =
+        c.paired.iter().enumerate().filter(|(_, p)| p.mean.is_finite()).min_by(|x, y| x.1.mean.total_cmp(&y.1.mean));
+    if let Some((g, p)) = best {
+        s.push_str(&format!(
+            "\n  largest gain over the compared design: {:.6} N at {}",
+            -p.mean,
+            describe(&study::map::GROUP_COLUMNS.iter().map(|c| c.to_string()).collect::<Vec<_>>(), &c.input(g as u64))
+        ));
+    }
+    s
 }
 
 pub fn describe(cols: &[String], vals: &[String]) -> String {

@@ -258,6 +258,26 @@ pub fn map_charts(dir: &Path, spec: &study::MapSpec, rows: &[study::Row]) -> any
     Ok(())
 }
 
+/// The chart of `map --compare`: the mean paired difference Γw(point) − Γw(compared) per
+/// point (over its seeds), as a Figure 2 or a heat map where the map's shape allows one
+/// (`compare.png` / `compare.svg`).
+pub fn map_compare_chart(dir: &Path, c: &study::map::MapComparison) -> anyhow::Result<()> {
+    use crate::report::study_plots as sp;
+    let means = c.means();
+    let b = c.design;
+    let against = format!("({:e}, {:e}, {:e})", b[0], b[1], b[2]);
+    if let Some(f) = study::map::figure2_of(&c.groups, &means, "mean Γw(point) − Γw(compared) (N)") {
+        let title = format!("Γw difference against {against}, mean over {} seed(s)", c.seeds);
+        return write_chart(dir, "compare", sp::figure2(&f, &title));
+    }
+    if let Some(h) = study::map::heatmap_of(&c.groups, &means, "ΔΓw") {
+        let title = format!("mean Γw difference (N) against {against} over {} and {}", h.y_name, h.x_name);
+        return write_chart(dir, "compare", sp::heatmap(&h, &title));
+    }
+    crate::errln!("no chart of --compare for this map: it needs the shape of Figure 2 or exactly two factors varying besides the seed");
+    Ok(())
+}
+
 /// Charts of a Monte Carlo: histograms of Γw, Γc, Γs and the convergence of mean Γw.
 pub fn montecarlo_charts(dir: &Path, v: &study::montecarlo::Values) -> anyhow::Result<()> {
     use crate::report::study_plots as sp;

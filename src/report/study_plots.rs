@@ -138,7 +138,7 @@ impl Chart for Fig2<'_> {
                 .x_labels(nx.max(2) * 4 + 1)
                 .x_label_formatter(&xfmt)
                 .y_label_formatter(&|v| fmt_num(*v))
-                .y_desc("wear Γw (N)")
+                .y_desc(&f.y_desc)
                 .x_desc(format!("damper set d_i ({})", f.x_name))
                 .label_style((FONT, 12.0))
                 .axis_desc_style((FONT, 14.0))
@@ -232,7 +232,7 @@ impl Chart for Heat<'_> {
             chart.draw_series(std::iter::once(Circle::new((cx, cy), 9, RED.stroke_width(3)))).map_err(pe)?;
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("min Γw = {} N", fmt_num(h.z[iy][ix])),
+                    format!("min {} = {} N", h.z_name, fmt_num(h.z[iy][ix])),
                     (cx, cy),
                     TextStyle::from((FONT, 13.0)).color(&RED),
                 )))
@@ -648,6 +648,7 @@ mod tests {
     #[test]
     fn charts_render_to_png_and_svg() {
         let f = Figure2 {
+            y_desc: "wear Γw (N)".into(),
             x_name: "cy".into(),
             x_labels: vec!["d1".into(), "d2".into()],
             panels: vec![Panel {
@@ -659,6 +660,7 @@ mod tests {
         assert_eq!(&png[1..4], b"PNG");
         assert!(svg.starts_with("<svg") && svg.contains("20 m/s"));
         let h = HeatMap {
+            z_name: "Γw".into(),
             x_name: "cx".into(),
             y_name: "cy".into(),
             x_labels: vec!["a".into(), "b".into()],

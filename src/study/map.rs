@@ -273,12 +273,134 @@ impl MapStudy {
     }
 }
 
+/// `map --compare B`: every point of the map against design B on the same track at the
+/// same speed. A group is every factor but the seed; its pairs are its seeds:
+/// d_i = Γw(point at seed i) − Γw(B at seed i), a failed run leaving its pair out.
+#[derive(Clone, Debug)]
+pub struct MapComparison {
+    /// Design B, N s/m.
+    pub design: [f64; 3],
+    /// The map with its first seed only: point g of it is group g.
+    pub groups: MapSpec,
+    /// The paired comparison of each group, in group order.
+    pub paired: Vec<super::stats::Paired>,
+    /// Seeds of the map: the pairs of a group where every run ended.
+    pub seeds: usize,
+}
+
+impl MapStudy {
+    /// The study of design `b` at every scenario, track, seed and speed of this map (the
+    /// pairs of [`compare`]); a damper out of bounds is an error naming `--compare`.
+    pub fn compared(&self, b: [f64; 3], base: &Params) -> Result<MapStudy, StudyError> {
+        let spec = MapSpec { cx: vec![b[0]], cy: vec![b[1]], cz: vec![b[2]], ..self.spec.clone() };
+        MapStudy::new(spec, base, &self.engine).map_err(|e| match e {
+            StudyError::Invalid { value, allowed, .. } => {
+                StudyError::Invalid { flag: "--compare".into(), value, allowed }
+            }
+            e => e,
+        })
+    }
+}
+
+/// Pairs the map's Γw (`wear`, point order, NaN where a run failed) with design `b`'s
+/// (`reference`, in the point order of [`MapStudy::compared`]) over the seeds.
+pub fn compare(spec: &MapSpec, wear: &[f64], reference: &[f64], b: [f64; 3]) -> MapComparison {
+    let groups = MapSpec { seed: vec![spec.seed[0]], ..spec.clone() };
+    let rspec = MapSpec { cx: vec![b[0]], cy: vec![b[1]], cz: vec![b[2]], ..spec.clone() };
+    let ng = groups.len().unwrap_or(0);
+    let paired = (0..ng)
+        .map(|g| {
+            let mut d = groups.digits(g);
+            let (a, r): (Vec<f64>, Vec<f64>) = (0..spec.seed.len())
+                .map(|i| {
+                    d[3] = i;
+                    let mut dr = d;
+                    dr[5..].fill(0);
+                    (wear[spec.index_of(&d) as usize], reference[rspec.index_of(&dr) as usize])
+                })
+                .unzip();
+            super::stats::paired(&a, &r)
+        })
+        .collect();
+    MapComparison { design: b, groups, paired, seeds: spec.seed.len() }
+}
+
+/// The input columns of a comparison group (the map's, without the seed).
+pub const GROUP_COLUMNS: [&str; 7] =
+    ["scenario", "cx", "cy", "cz", "speed", "track.vertical", "track.lateral_amplitude"];
+
+impl MapComparison {
+    /// The input texts of group g, in [`GROUP_COLUMNS`] order.
+    pub fn input(&self, g: u64) -> Vec<String> {
+        let d = self.groups.digits(g);
+        let t = |k: usize| self.groups.value_text(k, d[k]);
+        vec![t(0), t(5), t(6), t(7), t(4), t(1), t(2)]
+    }
+
+    /// The table: CSV, one line per group.
+    pub fn csv(&self) -> String {
+        let mut s = GROUP_COLUMNS.join(",");
+        s.push_str(",pairs,wear_difference_mean_N,wear_difference_sd_N,wear_difference_se_N,ci95_low_N,ci95_high_N,compared_lower,paired_t,p_two_sided\n");
+        for (g, p) in self.paired.iter().enumerate() {
+            s.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{}\n",
+                self.input(g as u64).join(","),
+                p.n,
+                p.mean,
+                p.std,
+                p.se,
+                p.ci95[0],
+                p.ci95[1],
+                p.b_lower,
+                p.t,
+                p.p_two_sided
+            ));
+        }
+        s
+    }
+
+    /// The table as JSON: the compared design and one object per group (its inputs and
+    /// the `montecarlo --compare` block).
+    pub fn json(&self) -> serde_json::Value {
+        let groups: Vec<serde_json::Value> = self
+            .paired
+            .iter()
+            .enumerate()
+            .map(|(g, p)| {
+                let mut v = super::montecarlo::compare_json(self.design, p);
+                let input: serde_json::Map<String, serde_json::Value> =
+                    GROUP_COLUMNS.iter().zip(self.input(g as u64)).map(|(c, t)| (c.to_string(), json!(t))).collect();
+                v["input"] = json!(input);
+                v
+            })
+            .collect();
+        json!({"damping": self.design, "seeds": self.seeds, "groups": groups,
+            "difference": "Gamma_w of the map's point minus Gamma_w of the compared design, same scenario, track, seed and speed; pairs over the seeds"})
+    }
+
+    /// Mean differences per group (NaN where no pair ran), for the charts.
+    pub fn means(&self) -> Vec<f64> {
+        self.paired.iter().map(|p| p.mean).collect()
+    }
+}
+
 /// Figure 2 data from the rows of the whole map: Γw against the damper that varies
 /// (Cy if none does), one line per speed, one panel per irregularity level. None when a
 /// factor other than those four varies or more than one damper does.
 pub fn figure2(spec: &MapSpec, rows: &[Row]) -> Option<Figure2> {
+    figure2_of(spec, &wear_of(rows), "wear Γw (N)")
+}
+
+/// Γw of every row, NaN where the run failed.
+fn wear_of(rows: &[Row]) -> Vec<f64> {
+    rows.iter().map(|r| if r.is_ok() { r.wear } else { f64::NAN }).collect()
+}
+
+/// [`figure2`] of any quantity per point (`values` in point order, NaN for none), its
+/// axis called `y_desc`.
+pub fn figure2_of(spec: &MapSpec, values: &[f64], y_desc: &str) -> Option<Figure2> {
     let v = spec.varying();
-    if rows.len() as u64 != spec.len().unwrap_or(0) || v.iter().any(|k| ![1, 4, 5, 6, 7].contains(k)) {
+    if values.len() as u64 != spec.len().unwrap_or(0) || v.iter().any(|k| ![1, 4, 5, 6, 7].contains(k)) {
         return None;
     }
     let dampers: Vec<usize> = v.iter().copied().filter(|k| *k >= 5).collect();
@@ -302,26 +424,27 @@ pub fn figure2(spec: &MapSpec, rows: &[Row]) -> Option<Figure2> {
                             d[1] = ii;
                             d[4] = iv;
                             d[xk] = ix;
-                            let r = &rows[spec.index_of(&d) as usize];
-                            if r.is_ok() {
-                                r.wear
-                            } else {
-                                f64::NAN
-                            }
+                            values[spec.index_of(&d) as usize]
                         })
                         .collect(),
                 })
                 .collect(),
         })
         .collect();
-    Some(Figure2 { x_name: FACTORS[xk].to_string(), x_labels, panels })
+    Some(Figure2 { x_name: FACTORS[xk].to_string(), y_desc: y_desc.to_string(), x_labels, panels })
 }
 
 /// Heat map of Γw over the two varying factors (the slower one on the y axis), from the
 /// rows of the whole map; None unless exactly two factors vary.
 pub fn heatmap(spec: &MapSpec, rows: &[Row]) -> Option<HeatMap> {
+    heatmap_of(spec, &wear_of(rows), "Γw")
+}
+
+/// [`heatmap`] of any quantity per point (`values` in point order, NaN for none), called
+/// `z_name` (in N) at its marked minimum.
+pub fn heatmap_of(spec: &MapSpec, values: &[f64], z_name: &str) -> Option<HeatMap> {
     let v = spec.varying();
-    if v.len() != 2 || rows.len() as u64 != spec.len().unwrap_or(0) {
+    if v.len() != 2 || values.len() as u64 != spec.len().unwrap_or(0) {
         return None;
     }
     let (ky, kx) = (v[0], v[1]);
@@ -334,17 +457,13 @@ pub fn heatmap(spec: &MapSpec, rows: &[Row]) -> Option<HeatMap> {
                     let mut d = [0usize; 8];
                     d[ky] = iy;
                     d[kx] = ix;
-                    let r = &rows[spec.index_of(&d) as usize];
-                    if r.is_ok() {
-                        r.wear
-                    } else {
-                        f64::NAN
-                    }
+                    values[spec.index_of(&d) as usize]
                 })
                 .collect()
         })
         .collect();
     Some(HeatMap {
+        z_name: z_name.into(),
         x_name: FACTORS[kx].into(),
         y_name: FACTORS[ky].into(),
         x_labels: labels(kx),
@@ -372,6 +491,8 @@ pub fn sci(v: f64) -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Figure2 {
     pub x_name: String,
+    /// The y axis: `wear Γw (N)` for a map's own chart.
+    pub y_desc: String,
     pub x_labels: Vec<String>,
     pub panels: Vec<Panel>,
 }
@@ -392,6 +513,8 @@ pub struct Line {
 /// Γw over two factors: `z[iy][ix]`, NaN where the run failed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeatMap {
+    /// What z is (`Γw`), in N.
+    pub z_name: String,
     pub x_name: String,
     pub y_name: String,
     pub x_labels: Vec<String>,
@@ -481,6 +604,7 @@ mod tests {
     #[test]
     fn heatmap_argmin_skips_failed_cells() {
         let h = HeatMap {
+            z_name: "Γw".into(),
             x_name: "cx".into(),
             y_name: "cy".into(),
             x_labels: vec!["a".into(), "b".into()],

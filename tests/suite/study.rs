@@ -319,7 +319,12 @@ fn montecarlo_compare_is_the_paired_difference_of_the_two_runs() {
         lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
     };
     run(b, &d.join("b.csv"), &[]);
-    let o = run(a, &d.join("a.csv"), &["--compare", b]);
+    let plots = d.join("plots");
+    let o = run(a, &d.join("a.csv"), &["--compare", b, "--plots", &s(&plots)]);
+    // The chart of the differences beside the study's own.
+    assert!(std::fs::metadata(plots.join("compare.png")).unwrap().len() > 1000);
+    let svg = read(&plots.join("compare.svg"));
+    assert!(svg.contains("paired") && svg.contains("95 % CI"), "the chart is labelled");
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let c = &v["compare"];
     let (wa, wb) = (wear(&d.join("a.csv")), wear(&d.join("b.csv")));
@@ -340,4 +345,62 @@ fn montecarlo_compare_is_the_paired_difference_of_the_two_runs() {
     assert!((0.0..=1.0).contains(&p));
     let e = refused(&["montecarlo", "--realisations", "4", "--compare", b, "--shard", "1/2"]);
     assert!(e.contains("--compare") && e.contains("--shard"), "{e}");
+}
+
+/// `map --compare` (issue 21): each point's paired comparison over the seeds is the
+/// seed-by-seed difference between the map's rows and a map of the compared design alone
+/// (its own run, read from its CSV), mean, sd and wins recomputed here; the table has one
+/// row per point without its seed, and `--shard` with it is refused.
+#[test]
+fn map_compare_pairs_each_point_with_the_compared_design_over_the_seeds() {
+    let d = tmpdir("map-compare");
+    let common = ["map", "--cy", "0,1e4", "--speed", "20,30", "--irregularity", "low", "--seed", "1,2,3"];
+    let tail = ["--length", "25", "--run-in", "5"];
+    let b = "2e5,3e4,5e4";
+    let rows = |p: &Path| -> Vec<Vec<String>> {
+        read(p)
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let (map, cmp, reference) = (d.join("map.csv"), d.join("cmp.csv"), d.join("ref.csv"));
+    let mut args: Vec<&str> = common.iter().chain(&tail).copied().collect();
+    let (m, c, pl) = (s(&map), s(&cmp), s(&d.join("plots")));
+    args.extend(["--output", &m, "--compare", b, "--compare-output", &c, "--plots", &pl]);
+    let o = ok(&args);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("wears less in the mean"));
+    assert!(d.join("plots/compare.svg").exists());
+    let r = s(&reference);
+    let mut args: Vec<&str> = ["map", "--cx", "2e5", "--cy", "3e4", "--cz", "5e4", "--speed", "20,30"].to_vec();
+    args.extend(["--irregularity", "low", "--seed", "1,2,3"]);
+    args.extend(tail);
+    args.extend(["--output", &r]);
+    ok(&args);
+    let (m, rf, table) = (rows(&map), rows(&reference), rows(&cmp));
+    // Map columns: scenario,cx,cy,cz,speed,seed,...; wear_N is column 8.
+    assert_eq!(table.len(), 4, "one row per (cy, speed)");
+    for t in &table {
+        let (cy, speed) = (&t[2], &t[4]);
+        let diffs: Vec<f64> = ["1", "2", "3"]
+            .iter()
+            .map(|seed| {
+                let a = m.iter().find(|r| &r[2] == cy && &r[4] == speed && &r[5] == seed).unwrap();
+                let b = rf.iter().find(|r| &r[4] == speed && &r[5] == seed).unwrap();
+                a[8].parse::<f64>().unwrap() - b[8].parse::<f64>().unwrap()
+            })
+            .collect();
+        let mean = diffs.iter().sum::<f64>() / 3.0;
+        let sd = (diffs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+        let got = |k: usize| t[k].parse::<f64>().unwrap();
+        assert_eq!(t[7], "3", "three pairs");
+        assert!((got(8) - mean).abs() <= 1e-12 * mean.abs().max(1e-9), "cy {cy} v {speed}: {} vs {mean}", got(8));
+        assert!((got(9) - sd).abs() <= 1e-9 * sd.max(1e-9), "{} vs {sd}", got(9));
+        assert_eq!(t[13].parse::<u64>().unwrap(), diffs.iter().filter(|x| **x > 0.0).count() as u64);
+    }
+    let e = refused(&["map", "--compare", b, "--shard", "1/2"]);
+    assert!(e.contains("--compare") && e.contains("--shard"), "{e}");
+    let e = refused(&["map", "--compare", "1e5,1e3,9e9"]);
+    assert!(e.contains("--compare") && e.contains("9000000000"), "{e}");
 }
