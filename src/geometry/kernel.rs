@@ -86,7 +86,7 @@ pub fn kernel_table(pair: &ProfilePair, g: &GeometryTable) -> Result<ProfileTabl
         _ => return Err(GeometryError::Profile(format!("no flange contact within ±{} mm", Y_MAX * 1e3))),
     };
     // The steepest flange angle (Nadal's limit). On S1002/UIC60 it is where the flange
-    // first touches (1.18 rad at 6.3 mm); beyond it the rigid contact runs up the flange
+    // first touches (1.223 rad at 6.3 mm); beyond it the rigid contact runs up the flange
     // (0.68 rad at 12 mm) as the wheel climbs. The derailment limit is the end of the table:
     // a wheel that has climbed that far has left the geometry the kernel knows.
     let angle = (centre..n).map(|k| g.at(k, gt::DELTA_LEFT)).fold(f64::MIN, f64::max);
