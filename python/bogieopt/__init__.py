@@ -452,15 +452,50 @@ def geometry(
     return result
 
 
+class Population:
+    """The optimiser's final population at V*, as it holds it (pymoo's ``res.pop``):
+    ``X`` (dampers Cx, Cy, Cz, N s/m), ``F`` (the objectives it minimised: Gamma_w N, and
+    with ``objectives="wear,comfort,safety"`` Gamma_c m/s^2 and Gamma_s N), ``G`` (the
+    constraints, satisfied where <= 0, each normalised by its threshold; columns
+    ``G_names``: ``g_wear`` and ``g_comfort`` where a maximum was given, ``g_safety``,
+    ``g_instability``), ``rank`` (0: the front) and ``failed`` (why a run failed, or "")."""
+
+    def __init__(self, table: Dict[str, Any]) -> None:
+        cols = list(table)
+        n = len(table.get("rank", []))
+        take = lambda names: np.column_stack([np.asarray(table[c], dtype=np.float64) for c in names]) if n and names else np.zeros((n, len(names)))  # noqa: E731
+        self.F_names = [c for c in cols if c.startswith("f_")]
+        self.G_names = [c for c in cols if c.startswith("g_")]
+        self.X = take(["cx_N_s_m", "cy_N_s_m", "cz_N_s_m"])
+        self.F = take(self.F_names)
+        self.G = take(self.G_names)
+        self.rank = np.asarray(table.get("rank", []), dtype=np.int64)
+        self.failed = [str(v) for v in table.get("failed", [])]
+
+    def __len__(self) -> int:
+        return len(self.X)
+
+
 class OptimizeResult:
     """The result of :func:`optimize`, in the spirit of pymoo's: ``X`` (front dampers,
     N s/m, one row per design: Cx, Cy, Cz), ``F`` (their objectives: Gamma_w N,
-    Gamma_c m/s^2, Gamma_s N), ``feasible`` (bool per row), ``d_star`` (the chosen
-    design), ``v_star`` (the highest admissible speed found, m/s), ``table4`` (the
-    Table 4 row as a dict), ``summary`` (the run's summary.json) and ``history`` (per
-    generation, where the run recorded it)."""
+    Gamma_c m/s^2, Gamma_s N), ``G`` (their constraint values, <= 0 satisfied, as in
+    ``pop.G``), ``feasible`` (bool per row), ``pop`` (the final :class:`Population`),
+    ``d_star`` (the chosen design), ``v_star`` (the highest admissible speed found, m/s),
+    ``table4`` (the Table 4 row as a dict), ``summary`` (the run's summary.json) and
+    ``history`` (one entry per generation of every speed tried, as arrays: ``speed_m_s``,
+    ``generation``, ``evaluations``, ``feasible``, ``population``, ``best_wear_N``,
+    ``hypervolume``)."""
 
-    def __init__(self, scenario: str, summary: Dict[str, Any], front: Dict[str, Any], table4: str) -> None:
+    def __init__(
+        self,
+        scenario: str,
+        summary: Dict[str, Any],
+        front: Dict[str, Any],
+        table4: str,
+        population: Optional[Dict[str, Any]] = None,
+        history: Optional[Dict[str, Any]] = None,
+    ) -> None:
         self.scenario = scenario
         self.summary = summary
         row = next((s for s in summary.get("scenarios", []) if s.get("scenario") == scenario), None)
@@ -474,8 +509,15 @@ class OptimizeResult:
         self.X = np.column_stack([col("cx_N_s_m"), col("cy_N_s_m"), col("cz_N_s_m")]) if sel else np.zeros((0, 3))
         self.F = np.column_stack([col("wear_N"), col("comfort_m_s2"), col("safety_N")]) if sel else np.zeros((0, 3))
         self.feasible = np.array([str(v) == "true" for v in np.asarray(front.get("feasible", []))[sel]], dtype=bool)
-        self.G = None  # constraint values are not written by the command
-        self.history = summary.get("history")
+        pop = population or {}
+        mine = [i for i, sc in enumerate(pop.get("scenario", [])) if sc == scenario]
+        self.pop = Population({k: [v[i] for i in mine] for k, v in pop.items()})
+        # The front's constraints: the rank-0 members of the population, in the front's order.
+        first = self.pop.rank == 0
+        self.G = self.pop.G[first] if first.sum() == len(self.X) else None
+        hist = history or {}
+        rows = [i for i, sc in enumerate(hist.get("scenario", [])) if sc == scenario]
+        self.history = {k: np.asarray(v)[rows] for k, v in hist.items() if k != "scenario"}
         self.table4_markdown = table4
 
     def __repr__(self) -> str:
@@ -506,7 +548,9 @@ def optimize(
         front = _read_csv(os.path.join(folder, "front.csv"))
         t4 = os.path.join(folder, "table4.md")
         table4 = open(t4, encoding="utf-8").read() if os.path.exists(t4) else ""
-    return OptimizeResult(scenario, summary, front, table4)
+        population = _read_csv(os.path.join(folder, "population.csv"))
+        history = _read_csv(os.path.join(folder, "history.csv"))
+    return OptimizeResult(scenario, summary, front, table4, population, history)
 
 
 def defaults() -> Dict[str, Any]:

@@ -63,18 +63,29 @@ def geometry(
     **options: Any,
 ) -> Dict[str, Any]: ...
 
+class Population:
+    X: npt.NDArray[np.float64]
+    F: npt.NDArray[np.float64]
+    G: npt.NDArray[np.float64]
+    F_names: List[str]
+    G_names: List[str]
+    rank: npt.NDArray[np.int64]
+    failed: List[str]
+    def __len__(self) -> int: ...
+
 class OptimizeResult:
     scenario: str
     X: npt.NDArray[np.float64]
     F: npt.NDArray[np.float64]
-    G: None
+    G: Optional[npt.NDArray[np.float64]]
+    pop: Population
     feasible: npt.NDArray[np.bool_]
     d_star: Optional[npt.NDArray[np.float64]]
     v_star: Optional[float]
     table4: Dict[str, Any]
     table4_markdown: str
     summary: Dict[str, Any]
-    history: Optional[List[Any]]
+    history: Dict[str, npt.NDArray[Any]]
 
 def optimize(
     scenario: str = ...,

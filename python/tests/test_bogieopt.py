@@ -204,6 +204,13 @@ def test_map_and_montecarlo_agree_with_their_commands(tmp_path):
     assert len(got["rows"]["wear_N"]) == 6
 
 
+def _read(path):
+    """A CSV file as a list of dicts (the command's own output, read without bogieopt)."""
+    import csv as _csv
+    with open(path, encoding="utf-8") as f:
+        return list(_csv.DictReader(line for line in f if not line.startswith("#")))
+
+
 def test_optimize_agrees_with_the_command(tmp_path):
     r = cli(["optimize", "--scenario", "P1", "--pop", "4", "--generations", "2", "--length", "30", "--run-in", "10",
              "--vmax", "30", "--out", str(tmp_path / "o")])
@@ -213,6 +220,16 @@ def test_optimize_agrees_with_the_command(tmp_path):
     assert same_bits(got.d_star, ref["d_star"])
     assert got.v_star == ref["v_max"]
     assert got.X.shape[1] == 3 and got.F.shape == got.X.shape and len(got.X) >= 1
+    # The final population (pymoo's res.pop) and the history, as the command wrote them.
+    pop = _read((tmp_path / "o" / "population.csv"))
+    assert len(got.pop) == 4 and got.pop.X.shape == (4, 3)
+    assert same_bits(got.pop.F[:, 0], [float(r["f_wear_N"]) for r in pop])
+    assert got.pop.G_names == ["g_safety", "g_instability"] and got.pop.G.shape == (4, 2)
+    assert got.G is not None and got.G.shape == (len(got.X), 2)
+    assert all((g <= 0).all() for g, f in zip(got.G, got.feasible) if f), "a feasible design satisfies every g"
+    hist = _read((tmp_path / "o" / "history.csv"))
+    assert list(got.history["generation"]) == [int(r["generation"]) for r in hist]
+    assert got.history["generation"][0] == 0 and got.history["evaluations"][0] == 4
 
 
 def test_geometry_critical_speed_and_defaults():

@@ -97,7 +97,8 @@ pub struct OptimizeArgs {
     /// design with switching to each scenario's optimum (a semi-active damper).
     #[arg(long, value_name = "P1:W1,P2:W2,...")]
     pub route: Option<String>,
-    /// Output folder (front.csv, summary.json, table4.md, figure3.png, checkpoint.json).
+    /// Output folder (front.csv, population.csv, history.csv, summary.json, table4.md,
+    /// figure3.png, checkpoint.json).
     #[arg(long, default_value = "results/optimize", value_name = "DIR")]
     pub out: PathBuf,
     /// Continue the interrupted run in DIR (its checkpoint holds all settings).
@@ -114,8 +115,18 @@ pub struct OptimizeArgs {
 
 const CHECKPOINT: &str = "checkpoint.json";
 /// Every file `optimize` writes into its folder.
-const OUTPUTS: [&str; 8] =
-    [CHECKPOINT, "front.csv", "summary.json", "timings.json", "table4.md", "figure3.png", "route.md", "route.json"];
+const OUTPUTS: [&str; 10] = [
+    CHECKPOINT,
+    "front.csv",
+    "population.csv",
+    "history.csv",
+    "summary.json",
+    "timings.json",
+    "table4.md",
+    "figure3.png",
+    "route.md",
+    "route.json",
+];
 /// Flags that may accompany `--resume`: they change how, not what, is computed (results
 /// are identical on any thread count).
 const RESUME_SAFE: [&str; 1] = ["threads"];
@@ -466,6 +477,79 @@ fn route_comparison(ck: &Checkpoint, eval: &mut Evaluator) -> anyhow::Result<Opt
     Ok(Some(compare_route(eval, params, legs, s.robust, s.track_seed, v, &choices, &optima, &th)?))
 }
 
+/// The trial whose population and front a scenario reports: the one at V*, else the last.
+fn reported_trial(sp: &procedure::ScenarioProgress) -> Option<&procedure::TrialRecord> {
+    let v = sp.result.as_ref().and_then(|r| r.v_max);
+    sp.trials.iter().find(|t| Some(t.speed) == v).or_else(|| sp.trials.last())
+}
+
+/// population.csv: the optimiser's final population at each scenario's V* as it holds it:
+/// x, the objectives f it minimised, the constraints g (≤ 0 satisfied, normalised by their
+/// thresholds) and the rank (0: the front).
+fn population_csv(ck: &Checkpoint) -> String {
+    let th = procedure::thresholds(&ck.settings, &ck.params);
+    let mut g_names: Vec<&str> = Vec::new();
+    if th.wear_max.is_some() {
+        g_names.push("g_wear");
+    }
+    if th.comfort_max.is_some() {
+        g_names.push("g_comfort");
+    }
+    g_names.extend(["g_safety", "g_instability"]);
+    let f_names: &[&str] = match ck.settings.objectives {
+        ObjectiveSet::Wear => &["f_wear_N"],
+        ObjectiveSet::WearComfortSafety => &["f_wear_N", "f_comfort_m_s2", "f_safety_N"],
+    };
+    let mut csv = format!(
+        "scenario,speed_m_s,cx_N_s_m,cy_N_s_m,cz_N_s_m,{},{},rank,failed\n",
+        f_names.join(","),
+        g_names.join(",")
+    );
+    for sp in &ck.scenarios {
+        let Some(t) = reported_trial(sp) else { continue };
+        for m in &t.population {
+            let nums = |v: &[f64], n: usize| -> String {
+                (0..n).map(|k| v.get(k).map_or("NaN".to_string(), |x| x.to_string())).collect::<Vec<_>>().join(",")
+            };
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{}\n",
+                sp.name,
+                t.speed,
+                nums(&m.x, 3),
+                nums(&m.f, f_names.len()),
+                nums(&m.g, g_names.len()),
+                m.rank,
+                m.failed.as_deref().unwrap_or("").replace([',', '\n'], ";")
+            ));
+        }
+    }
+    csv
+}
+
+/// history.csv: every generation of every speed the search tried, in the order run.
+fn history_csv(ck: &Checkpoint) -> String {
+    let mut csv =
+        String::from("scenario,speed_m_s,generation,evaluations,feasible,population,best_wear_N,hypervolume\n");
+    for sp in &ck.scenarios {
+        for t in &sp.trials {
+            for h in &t.history {
+                csv.push_str(&format!(
+                    "{},{},{},{},{},{},{},{}\n",
+                    sp.name,
+                    t.speed,
+                    h.generation,
+                    h.evaluations,
+                    h.feasible,
+                    h.population,
+                    h.best_wear.map_or("NaN".to_string(), |w| w.to_string()),
+                    h.hypervolume
+                ));
+            }
+        }
+    }
+    csv
+}
+
 fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&'static str>> {
     let results: Vec<&ScenarioResult> = ck.scenarios.iter().filter_map(|s| s.result.as_ref()).collect();
     // front.csv: every final-front member of the run at each scenario's V*.
@@ -473,9 +557,7 @@ fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&
         "scenario,speed_m_s,cx_N_s_m,cy_N_s_m,cz_N_s_m,wear_N,comfort_m_s2,safety_N,feasible,stable,status\n",
     );
     for sp in &ck.scenarios {
-        let v = sp.result.as_ref().and_then(|r| r.v_max);
-        let trial = sp.trials.iter().find(|t| Some(t.speed) == v).or_else(|| sp.trials.last());
-        if let Some(t) = trial {
+        if let Some(t) = reported_trial(sp) {
             for m in &t.front {
                 csv.push_str(&format!(
                     "{},{},{},{},{},{},{},{},{},{},{}\n",
@@ -494,8 +576,10 @@ fn write_outputs(dir: &Path, ck: &Checkpoint, wall: f64) -> anyhow::Result<Vec<&
             }
         }
     }
-    let mut written = vec!["front.csv", "summary.json", "timings.json", "table4.md"];
+    let mut written = vec!["front.csv", "population.csv", "history.csv", "summary.json", "timings.json", "table4.md"];
     write_atomic(&dir.join("front.csv"), csv.as_bytes())?;
+    write_atomic(&dir.join("population.csv"), population_csv(ck).as_bytes())?;
+    write_atomic(&dir.join("history.csv"), history_csv(ck).as_bytes())?;
     const TIMINGS: [&str; 2] = ["seconds", "optimiser_seconds_per_generation"];
     let scen: Vec<serde_json::Value> = results
         .iter()

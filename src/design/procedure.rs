@@ -119,6 +119,42 @@ pub struct Member {
     pub stable: Option<bool>,
 }
 
+/// One generation of an optimisation, for the history: what the progress bar shows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationStat {
+    pub generation: usize,
+    /// Designs evaluated so far at this speed.
+    pub evaluations: usize,
+    /// Feasible members of the population.
+    pub feasible: usize,
+    pub population: usize,
+    /// Least Γw of the feasible members, N.
+    #[serde(with = "exact::option")]
+    pub best_wear: Option<f64>,
+    /// Hypervolume of the feasible members' objectives against the speed's reference point
+    /// (1.1 × the worst feasible objective of the first generation that had one).
+    #[serde(with = "exact::scalar")]
+    pub hypervolume: f64,
+}
+
+/// A member of the final population as the optimiser holds it: the dampers x, the
+/// objective vector f it minimises, the constraint values g (≤ 0 satisfied, each
+/// normalised by its threshold: [wear_max,] [comfort_max,] safety, instability) and its
+/// constrained non-domination rank (0: the front).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PopulationMember {
+    #[serde(with = "exact::vec")]
+    pub x: Vec<f64>,
+    #[serde(with = "exact::vec")]
+    pub f: Vec<f64>,
+    #[serde(with = "exact::vec")]
+    pub g: Vec<f64>,
+    pub rank: usize,
+    /// Why its run failed, if it did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed: Option<String>,
+}
+
 /// The result of one optimisation at one speed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrialRecord {
@@ -135,6 +171,12 @@ pub struct TrialRecord {
     pub seconds: f64,
     #[serde(with = "exact::scalar")]
     pub optimiser_seconds: f64,
+    /// The final population (empty in checkpoints of earlier versions).
+    #[serde(default)]
+    pub population: Vec<PopulationMember>,
+    /// One entry per generation, the initial population's first.
+    #[serde(default)]
+    pub history: Vec<GenerationStat>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -153,6 +195,13 @@ pub struct InProgress {
     pub seconds: f64,
     #[serde(with = "exact::scalar")]
     pub optimiser_seconds: f64,
+    /// The generations so far.
+    #[serde(default)]
+    pub history: Vec<GenerationStat>,
+    /// The hypervolume's reference point, once chosen (kept so that a resumed run's
+    /// history is the uninterrupted one's).
+    #[serde(default, with = "exact::opt_vec")]
+    pub hv_reference: Option<Vec<f64>>,
 }
 
 /// Objective triple of one design.
@@ -524,6 +573,8 @@ fn run_scenario(
                     evaluations: 0,
                     seconds: 0.0,
                     optimiser_seconds: 0.0,
+                    population: vec![],
+                    history: vec![],
                 },
             };
             if failure.is_some() {
@@ -608,14 +659,15 @@ fn run_speed(
         eval,
         eval_seconds: 0.0,
     };
-    let resume =
-        entry.current.as_ref().filter(|c| c.speed == v).map(|c| (c.state.clone(), c.seconds, c.optimiser_seconds));
+    let resume = entry.current.as_ref().filter(|c| c.speed == v).cloned();
     let start = std::time::Instant::now();
-    let (prev_seconds, prev_opt) = resume.as_ref().map(|r| (r.1, r.2)).unwrap_or((0.0, 0.0));
-    let mut opt = make_optimizer(s, &mut problem, resume.as_ref().map(|r| &r.0))?;
-    // Hypervolume reference for the progress display: 1.1 × the worst feasible objective
-    // of the current population (fixed once chosen for this speed).
-    let mut reference: Option<Vec<f64>> = None;
+    let (prev_seconds, prev_opt) = resume.as_ref().map(|r| (r.seconds, r.optimiser_seconds)).unwrap_or((0.0, 0.0));
+    let mut opt = make_optimizer(s, &mut problem, resume.as_ref().map(|r| &r.state))?;
+    // Hypervolume reference for the progress display and the history: 1.1 × the worst
+    // feasible objective of the first population that has a feasible member (fixed once
+    // chosen for this speed, and kept in the checkpoint).
+    let mut reference: Option<Vec<f64>> = resume.as_ref().and_then(|r| r.hv_reference.clone());
+    let mut history: Vec<GenerationStat> = resume.map(|r| r.history).unwrap_or_default();
     loop {
         let feasible: Vec<Vec<f64>> =
             opt.population().iter().filter(|m| m.is_feasible()).map(|m| m.evaluation.objectives.clone()).collect();
@@ -624,16 +676,35 @@ fn run_speed(
             reference = Some((0..n).map(|k| 1.1 * feasible.iter().map(|f| f[k]).fold(f64::MIN, f64::max)).collect());
         }
         let hv = reference.as_ref().map(|r| hypervolume(&feasible, r)).unwrap_or(0.0);
+        let best_wear = feasible.iter().map(|f| f[0]).fold(None, |a: Option<f64>, w| Some(a.map_or(w, |a| a.min(w))));
+        // A resumed run starts at the generation its checkpoint recorded last: once only.
+        if history.last().is_none_or(|h| h.generation < opt.generation()) {
+            history.push(GenerationStat {
+                generation: opt.generation(),
+                evaluations: opt.evaluations(),
+                feasible: feasible.len(),
+                population: opt.population().len(),
+                best_wear,
+                hypervolume: hv,
+            });
+        }
         let seconds = prev_seconds + start.elapsed().as_secs_f64();
         let opt_seconds = prev_opt + (start.elapsed().as_secs_f64() - problem.eval_seconds).max(0.0);
-        entry.current = Some(InProgress { speed: v, state: opt.state(), seconds, optimiser_seconds: opt_seconds });
+        entry.current = Some(InProgress {
+            speed: v,
+            state: opt.state(),
+            seconds,
+            optimiser_seconds: opt_seconds,
+            history: history.clone(),
+            hv_reference: reference.clone(),
+        });
         save(entry)?;
         report(&GenerationReport {
             scenario: &name,
             speed: v,
             generation: opt.generation(),
             generations: s.generations,
-            best_wear: feasible.iter().map(|f| f[0]).fold(None, |a: Option<f64>, w| Some(a.map_or(w, |a| a.min(w)))),
+            best_wear,
             feasible: feasible.len(),
             population: opt.population().len(),
             hypervolume: hv,
@@ -659,6 +730,17 @@ fn run_speed(
         })
         .cloned();
     let cur = entry.current.take().expect("set above");
+    let population = opt
+        .population()
+        .iter()
+        .map(|m| PopulationMember {
+            x: m.x.clone(),
+            f: m.evaluation.objectives.clone(),
+            g: m.evaluation.constraints.clone(),
+            rank: m.rank,
+            failed: m.evaluation.failed.clone(),
+        })
+        .collect();
     let record = TrialRecord {
         speed: v,
         feasible: best.is_some(),
@@ -668,6 +750,8 @@ fn run_speed(
         evaluations: opt.evaluations(),
         seconds: cur.seconds,
         optimiser_seconds: cur.optimiser_seconds,
+        population,
+        history: cur.history,
     };
     entry.trials.push(record.clone());
     save(entry)?;

@@ -63,6 +63,17 @@ pub mod vec2 {
     }
 }
 
+/// `#[serde(with = "exact::option")]` for `Option<f64>`.
+pub mod option {
+    use super::*;
+    pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        v.map(Exact).serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        Option::<Exact>::deserialize(d).map(|v| v.map(|e| e.0))
+    }
+}
+
 /// `#[serde(with = "exact::opt_vec")]` for `Option<Vec<f64>>`.
 pub mod opt_vec {
     use super::*;

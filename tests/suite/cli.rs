@@ -247,10 +247,83 @@ fn killed_optimize_resumes_to_the_same_result() {
     for k in ["v_max", "d_star", "initial", "optimized", "improvement_percent"] {
         assert_eq!(sa[k], sb[k], "{k}");
     }
-    assert_eq!(
-        std::fs::read_to_string(a.join("front.csv")).unwrap(),
-        std::fs::read_to_string(b.join("front.csv")).unwrap()
-    );
+    // The front, the final population and the per-generation history (issue 20: a
+    // resumed history neither repeats nor loses the generation it resumed at).
+    for f in ["front.csv", "population.csv", "history.csv"] {
+        assert_eq!(std::fs::read_to_string(a.join(f)).unwrap(), std::fs::read_to_string(b.join(f)).unwrap(), "{f}");
+    }
+}
+
+/// Issue 20 (what Python's `optimize` returns): `history.csv` has one row per generation
+/// 0..=G at every speed tried, NSGA-II evaluating one population per generation, and
+/// the least feasible Γw never rising (NSGA-II is elitist: the feasible member of least
+/// Γw is in the first front and survives); `population.csv` holds the final population at
+/// V*, whose rank-0 members are the designs of `front.csv`, in order, with every
+/// constraint g ≤ 0 exactly where `front.csv` calls the design feasible.
+#[test]
+fn optimize_writes_the_final_population_and_the_history() {
+    let d = tmpdir("population");
+    let (pop, gens) = (6usize, 4usize);
+    let (p, g) = (pop.to_string(), gens.to_string());
+    let o = bogieopt(&[
+        "optimize",
+        "--scenario",
+        "P4",
+        "--pop",
+        &p,
+        "--generations",
+        &g,
+        "--length",
+        "10",
+        "--run-in",
+        "5",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = |f: &str| -> (Vec<String>, Vec<Vec<String>>) {
+        let t = std::fs::read_to_string(d.join(f)).unwrap();
+        let mut lines = t.lines();
+        let head = lines.next().unwrap().split(',').map(String::from).collect();
+        (head, lines.map(|l| l.split(',').map(String::from).collect()).collect())
+    };
+    let (hh, hist) = table("history.csv");
+    let col = |h: &[String], n: &str| h.iter().position(|c| c == n).unwrap_or_else(|| panic!("no column {n}"));
+    let (gc, ec, bc, sc) =
+        (col(&hh, "generation"), col(&hh, "evaluations"), col(&hh, "best_wear_N"), col(&hh, "speed_m_s"));
+    let mut speeds: Vec<&str> = hist.iter().map(|r| r[sc].as_str()).collect();
+    speeds.dedup();
+    assert!(!speeds.is_empty());
+    for v in &speeds {
+        let rows: Vec<&Vec<String>> = hist.iter().filter(|r| &r[sc] == v).collect();
+        assert_eq!(rows.len(), gens + 1, "speed {v}: generations 0..={gens}");
+        let mut last = f64::INFINITY;
+        for (k, r) in rows.iter().enumerate() {
+            assert_eq!(r[gc].parse::<usize>().unwrap(), k);
+            assert_eq!(r[ec].parse::<usize>().unwrap(), pop * (k + 1), "one population per generation");
+            let w: f64 = r[bc].parse().unwrap();
+            if w.is_finite() {
+                assert!(w <= last, "speed {v} generation {k}: best Γw rose from {last} to {w}");
+                last = w;
+            }
+        }
+    }
+    let (ph, popu) = table("population.csv");
+    let (fh, front) = table("front.csv");
+    assert_eq!(popu.len(), pop, "the final population");
+    let rank = col(&ph, "rank");
+    let first: Vec<&Vec<String>> = popu.iter().filter(|r| r[rank] == "0").collect();
+    assert_eq!(first.len(), front.len());
+    let gcols: Vec<usize> = ph.iter().enumerate().filter(|(_, c)| c.starts_with("g_")).map(|(i, _)| i).collect();
+    assert_eq!(gcols.len(), 2, "safety and instability (no wear or comfort maximum given)");
+    for (m, f) in first.iter().zip(&front) {
+        assert_eq!(m[2..5], f[2..5], "the same dampers");
+        let ok = gcols.iter().all(|&k| m[k].parse::<f64>().unwrap() <= 0.0);
+        let status_ok = f[col(&fh, "status")] == "ok";
+        assert_eq!(ok && status_ok, f[col(&fh, "feasible")] == "true", "{m:?} / {f:?}");
+        // The objective the optimiser minimised is the front's Γw.
+        assert_eq!(m[col(&ph, "f_wear_N")], f[col(&fh, "wear_N")]);
+    }
 }
 
 /// `geometry --conicity` (issue 22) on the EN 15302 case E5 (R-UIC 519-A wheels of 920 and
