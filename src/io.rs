@@ -65,8 +65,34 @@ fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
     Err(std::io::Error::other("too many levels of symbolic links"))
 }
 
+/// Which of this process's own standard streams `path` names (1: `/dev/stdout`,
+/// `/dev/fd/1`, `/proc/self/fd/1`; 2: the same for standard error), if any. Those are
+/// written through the process's own handle, which keeps what the shell set up: a pipe,
+/// a file opened with `>` (after what the script wrote before) or `>>` (appending).
+/// Opening the path instead would start a new description of the file at offset 0.
+fn own_stream(path: &Path) -> Option<u8> {
+    let s = path.to_str()?;
+    match s {
+        "/dev/stdout" | "/dev/fd/1" | "/proc/self/fd/1" => Some(1),
+        "/dev/stderr" | "/dev/fd/2" | "/proc/self/fd/2" => Some(2),
+        _ => None,
+    }
+}
+
+/// A writer into standard output (1) or standard error (2).
+fn std_writer(fd: u8) -> Box<dyn Write + Send> {
+    if fd == 1 {
+        Box::new(std::io::stdout())
+    } else {
+        Box::new(std::io::stderr())
+    }
+}
+
 /// What writing `path` will do (see the module documentation); errors name the path.
 pub fn destination(path: &Path) -> anyhow::Result<Destination> {
+    if own_stream(path).is_some() {
+        return Ok(Destination::Stream(path.to_path_buf()));
+    }
     // What the kernel reaches through the path first: a fifo, device or socket is written
     // through the path itself. `/dev/stdout` into a pipe is `/proc/self/fd/1`, a link to
     // `pipe:[N]`, which names no file that `resolve_links` could follow.
@@ -167,6 +193,20 @@ fn remove_dead_temporaries(dir: &Path, stem: &str) {
     }
 }
 
+/// Whether two destinations write the same file or stream (a relative and an absolute
+/// name of one file are the same).
+pub fn same_destination(a: &Destination, b: &Destination) -> bool {
+    let norm = |p: &Path| -> PathBuf {
+        let dir = folder_of(p).canonicalize().unwrap_or_else(|_| folder_of(p).to_path_buf());
+        dir.join(p.file_name().unwrap_or_default())
+    };
+    match (a, b) {
+        (Destination::Replace(x), Destination::Replace(y)) => norm(x) == norm(y),
+        (Destination::Stream(x), Destination::Stream(y)) => x == y,
+        _ => false,
+    }
+}
+
 /// Checks, before any work, that `path` can be written: its folder exists and takes a new
 /// file (a temporary is created and removed again). A stream is only checked to exist.
 /// Errors are user errors (exit 2) naming the path.
@@ -205,7 +245,22 @@ pub fn check_folder(dir: &Path, flag: &str) -> anyhow::Result<()> {
             while let Some(p) = up {
                 let p = if p.as_os_str().is_empty() { Path::new(".") } else { p };
                 match std::fs::metadata(p) {
-                    Ok(m) if m.is_dir() => return Ok(()),
+                    // The folder will be created in `p`: it must take a new entry.
+                    Ok(m) if m.is_dir() => {
+                        return tempfile::Builder::new()
+                            .prefix(TEMP_PREFIX)
+                            .suffix(TEMP_SUFFIX)
+                            .tempfile_in(p)
+                            .map(drop)
+                            .map_err(|e| {
+                                usage(format!(
+                                    "{flag}: cannot create {} in {}: {}",
+                                    dir.display(),
+                                    p.display(),
+                                    plain(&e)
+                                ))
+                            })
+                    }
                     Ok(_) => return Err(usage(format!("{flag}: {}: {} is not a folder", dir.display(), p.display()))),
                     Err(_) => up = p.parent(),
                 }
@@ -220,7 +275,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let ctx = |e: std::io::Error| anyhow::anyhow!("cannot write {}: {e}", path.display());
     match destination(path)? {
         Destination::Stream(p) => {
-            let mut f = std::fs::OpenOptions::new().write(true).open(&p).map_err(ctx)?;
+            let mut f: Box<dyn Write + Send> = match own_stream(&p) {
+                Some(fd) => std_writer(fd),
+                None => Box::new(std::fs::OpenOptions::new().write(true).open(&p).map_err(ctx)?),
+            };
             match f.write_all(bytes).and_then(|_| f.flush()) {
                 Ok(()) => {}
                 // A closed pipe downstream (`| head`): end quietly, as a filter does.
@@ -256,7 +314,7 @@ pub struct OutputFile {
 
 enum FileSink {
     Replace { tmp: BufWriter<tempfile::NamedTempFile>, target: PathBuf },
-    Stream(BufWriter<std::fs::File>),
+    Stream(BufWriter<Box<dyn Write + Send>>),
 }
 
 impl OutputFile {
@@ -264,9 +322,10 @@ impl OutputFile {
     pub fn create(path: &Path) -> anyhow::Result<OutputFile> {
         let ctx = |e: std::io::Error| usage(format!("cannot write {}: {e}", path.display()));
         let sink = match destination(path)? {
-            Destination::Stream(p) => {
-                FileSink::Stream(BufWriter::new(std::fs::OpenOptions::new().write(true).open(&p).map_err(ctx)?))
-            }
+            Destination::Stream(p) => FileSink::Stream(BufWriter::new(match own_stream(&p) {
+                Some(fd) => std_writer(fd),
+                None => Box::new(std::fs::OpenOptions::new().write(true).open(&p).map_err(ctx)?),
+            })),
             Destination::Replace(target) => {
                 let tmp = temp_in(&target).map_err(ctx)?;
                 FileSink::Replace { tmp: BufWriter::with_capacity(1 << 20, tmp), target }
@@ -297,18 +356,36 @@ impl OutputFile {
     }
 }
 
+impl OutputFile {
+    /// A write error as the user should read it: naming the output, not the temporary.
+    fn named(&self, e: std::io::Error) -> std::io::Error {
+        std::io::Error::new(e.kind(), format!("cannot write {}: {}", self.path.display(), plain(&e)))
+    }
+}
+
+/// An io error's message without the path that `tempfile` appends (` at path "…"`).
+fn plain(e: &std::io::Error) -> String {
+    let m = e.to_string();
+    match m.find(" at path \"") {
+        Some(i) => m[..i].to_string(),
+        None => m,
+    }
+}
+
 impl Write for OutputFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self.sink.as_mut().expect("open") {
-            FileSink::Replace { tmp, .. } => tmp.write(buf),
+        let r = match self.sink.as_mut().expect("open") {
+            FileSink::Replace { tmp, target } => test_fail_hook_on_write(target).and_then(|_| tmp.write(buf)),
             FileSink::Stream(w) => w.write(buf),
-        }
+        };
+        r.map_err(|e| if e.kind() == std::io::ErrorKind::BrokenPipe { e } else { self.named(e) })
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        match self.sink.as_mut().expect("open") {
+        let r = match self.sink.as_mut().expect("open") {
             FileSink::Replace { tmp, .. } => tmp.flush(),
             FileSink::Stream(w) => w.flush(),
-        }
+        };
+        r.map_err(|e| if e.kind() == std::io::ErrorKind::BrokenPipe { e } else { self.named(e) })
     }
 }
 
@@ -419,6 +496,21 @@ fn test_hook(written: &Path) {
         eprintln!("test hook: aborting after writing {}", written.display());
         std::process::abort();
     }
+}
+
+/// Test hook: `BOGIEOPT_TEST_FAIL_WRITE=NAME#rows` makes the streamed writes of a file
+/// called NAME fail as on a full disk while its rows are written (plain `NAME` fails at
+/// the commit instead, below).
+fn test_fail_hook_on_write(target: &Path) -> std::io::Result<()> {
+    if !test_hooks_on() {
+        return Ok(());
+    }
+    let Ok(spec) = std::env::var("BOGIEOPT_TEST_FAIL_WRITE") else { return Ok(()) };
+    let Some(name) = spec.strip_suffix("#rows") else { return Ok(()) };
+    if target.file_name().is_some_and(|f| f.to_string_lossy() == name) {
+        return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "No space left on device (test hook)"));
+    }
+    Ok(())
 }
 
 /// Test hook: `BOGIEOPT_TEST_FAIL_WRITE=NAME` makes the write of a file called NAME fail as

@@ -135,7 +135,15 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
         None => None,
     };
     if let Some(p) = &a.compare_output {
-        crate::io::check_writable(p, "--compare-output")?;
+        let c = crate::io::check_writable(p, "--compare-output")?;
+        if let Some(o) = &a.output {
+            if crate::io::same_destination(&crate::io::check_writable(o, "--output")?, &c) {
+                return Err(usage(format!(
+                    "--compare-output {} is the file of --output: give the comparison table a file of its own",
+                    p.display()
+                )));
+            }
+        }
     }
     let (format, sink) = Sink::open(a.output.as_deref(), a.json)?;
     let mut w = RowWriter::new(sink, format, &header)?;

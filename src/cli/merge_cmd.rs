@@ -35,17 +35,39 @@ pub fn run(a: MergeArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.output {
         crate::io::check_writable(p, "--output")?;
     }
-    let files = a
-        .files
-        .par_iter()
-        .map(|p| {
-            let name = p.display().to_string();
-            let text = crate::io::read_to_string_capped(p, crate::io::STUDY_BYTES_MAX)
-                .map_err(|e| usage(format!("cannot read {name}: {e}")))?;
-            let f = record::parse_study_file(&name, &text).map_err(cli_err)?;
-            Ok((name, f))
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    // What merge reads in all is capped, not only each file: the regular files' sizes are
+    // summed first; anything else (a fifo, a device) is read one at a time from what is
+    // left of the budget.
+    let cap = crate::io::STUDY_BYTES_MAX;
+    let sizes: Vec<Option<u64>> =
+        a.files.iter().map(|p| std::fs::metadata(p).ok().filter(|m| m.is_file()).map(|m| m.len())).collect();
+    let known: u64 = sizes.iter().flatten().sum();
+    if known > cap {
+        return Err(usage(format!(
+            "the {} shard files hold {known} bytes, more than merge reads ({cap} bytes, about 10 million rows): merge them in groups, or shard the study less finely",
+            a.files.len()
+        )));
+    }
+    let read = |p: &PathBuf, max: u64| -> anyhow::Result<((String, record::StudyFile), u64)> {
+        let name = p.display().to_string();
+        let text = crate::io::read_to_string_capped(p, max).map_err(|e| usage(format!("cannot read {name}: {e}")))?;
+        let f = record::parse_study_file(&name, &text).map_err(cli_err)?;
+        Ok(((name, f), text.len() as u64))
+    };
+    let files = if sizes.iter().all(|s| s.is_some()) {
+        a.files.par_iter().map(|p| read(p, cap).map(|r| r.0)).collect::<anyhow::Result<Vec<_>>>()?
+    } else {
+        let mut left = cap - known;
+        let mut out = Vec::with_capacity(a.files.len());
+        for (p, size) in a.files.iter().zip(&sizes) {
+            let (file, len) = read(p, size.unwrap_or(left))?;
+            if size.is_none() {
+                left = left.saturating_sub(len);
+            }
+            out.push(file);
+        }
+        out
+    };
     let shards = files.len();
     let merged = study::merge::merge(files).map_err(cli_err)?;
     let kind = merged.header.kind.clone();

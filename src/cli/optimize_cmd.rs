@@ -134,6 +134,15 @@ const RESUME_SAFE: [&str; 1] = ["threads"];
 /// Reads and validates the checkpoint of `dir` as strictly as the command line.
 pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
     let path = dir.join(CHECKPOINT);
+    if dir.is_dir() && !path.exists() {
+        // A run killed in the few milliseconds between taking its folder and writing its
+        // first checkpoint leaves nothing to resume (or this is not an optimize folder).
+        return Err(usage(format!(
+            "--resume: {} holds no {CHECKPOINT}: the run there stopped before it began, or the folder is not an optimize output; start it again with the same command and --out {}",
+            dir.display(),
+            dir.display()
+        )));
+    }
     let text = crate::io::read_to_string_capped(&path, crate::io::CHECKPOINT_BYTES_MAX)
         .map_err(|e| usage(format!("--resume: cannot read {}: {e}", path.display())))?;
     let ck: Checkpoint = serde_json::from_str(&text)

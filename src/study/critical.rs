@@ -160,8 +160,9 @@ pub fn run_params(spec: &CriticalSpec, base: &Params) -> Result<Params, StudyErr
     if (spec.v_max - spec.v_min) / spec.step > 1000.0 {
         return Err(invalid("--step", spec.step, "at most 1000 grid speeds between --v-min and --v-max"));
     }
-    if !(spec.settle.is_finite() && spec.settle >= 0.0) {
-        return Err(invalid("--settle", spec.settle, "finite and >= 0 m"));
+    // The ramp starts after --settle (`integration.ramp_start`, at most 1e6 m).
+    if !(spec.settle.is_finite() && spec.settle >= 0.0 && spec.settle <= 1e6) {
+        return Err(invalid("--settle", spec.settle, "0 <= value <= 1e6 m"));
     }
     if !(spec.disturbance.is_finite() && spec.disturbance.abs() <= 0.012 && spec.disturbance != 0.0) {
         return Err(invalid("--disturbance", spec.disturbance, "0 < |value| <= 0.012 m"));
@@ -186,6 +187,15 @@ pub fn run_params(spec: &CriticalSpec, base: &Params) -> Result<Params, StudyErr
     p.scenario(&spec.scenario).map_err(|_| {
         let names: Vec<&str> = p.scenario.iter().map(|s| s.name.as_str()).collect();
         StudyError::Invalid { flag: "--scenario".into(), value: spec.scenario.clone(), allowed: names.join(", ") }
+    })?;
+    // The slowest run is the longest in steps: --settle + --window at --v-min.
+    crate::params::limits::check_run(&p, spec.v_min).map_err(|e| StudyError::Invalid {
+        flag: "--v-min".into(),
+        value: crate::params::fmt_num(spec.v_min),
+        allowed: format!(
+            "a slowest speed whose run of --settle + --window ({} m) the limits allow: raise --v-min or shorten --settle or --window ({e})",
+            crate::params::fmt_num(spec.settle + spec.window)
+        ),
     })?;
     Ok(p)
 }

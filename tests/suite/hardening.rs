@@ -1149,6 +1149,18 @@ fn edited_checkpoint_results_are_refused_naming_the_field() {
         (|v| v["scenarios"][0]["result"]["v_max"] = 1e9.into(), &["result.v_max", "1000000000"]),
         (|v| v["scenarios"][0]["result"]["d_star"][2] = 1e300.into(), &["result.d_star", "1e300"]),
         (|v| v["scenarios"][0]["result"]["d_star"][0] = (-7.0).into(), &["result.d_star", "-7e0"]),
+        // Issue 21 (second look): the objectives and the agreement of d*, Γ(d*), Γ_rel with
+        // the trial at V*; the population and history of issue 20.
+        (|v| v["scenarios"][0]["result"]["optimized"]["wear"] = (-5.0).into(), &["result.optimized.wear", "-5"]),
+        (|v| v["scenarios"][0]["result"]["optimized"]["wear"] = 1e300.into(), &["result.optimized", "must be equal"]),
+        (|v| v["scenarios"][0]["result"]["improvement_percent"]["wear"] = 1e9.into(), &["result.improvement_percent"]),
+        (
+            |v| v["scenarios"][0]["result"]["d_star"] = serde_json::json!([2e5, 2e5, 2e5]),
+            &["result.d_star", "best design"],
+        ),
+        (|v| v["scenarios"][0]["trials"][0]["front"][0]["wear"] = "-1e300".into(), &["member 0.wear", "-1e300"]),
+        (|v| v["scenarios"][0]["trials"][0]["population"][0]["x"][0] = "1e300".into(), &["population[0].x", "1e300"]),
+        (|v| v["scenarios"][0]["trials"][0]["history"][0]["best_wear"] = "-1e300".into(), &["history[0].best_wear"]),
     ];
     for (k, (edit, needles)) in cases.into_iter().enumerate() {
         let copy = d.join(format!("edit{k}"));
@@ -1286,4 +1298,90 @@ fn a_killed_studys_temporary_is_removed_by_the_next_run() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(temps().is_empty(), "the next run removed it: {:?}", temps());
     assert!(std::fs::read_to_string(&out).unwrap().starts_with("# bogieopt-study"));
+}
+
+/// Second look at issue 21 (an audit of main after the first fixes):
+/// - `--output /dev/stdout` with standard output on a regular file (`> f`, `>> f`) replaced
+///   the file, losing what the script had written before; now it writes through the
+///   process's own standard output, after what is there;
+/// - a full disk while a study's rows stream out named the hidden temporary; now the output;
+/// - `--plots` in a folder that cannot take a new entry failed after the work (naming no
+///   flag); now before it, naming `--plots`;
+/// - `--compare-output` naming the `--output` file overwrote the rows;
+/// - `--resume` of a folder without a checkpoint (a run killed in its first milliseconds);
+/// - `critical-speed --settle 1e9` and `--v-min 0.001` named internal parameters.
+#[test]
+fn the_second_look_at_outputs_and_messages() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tmpdir("second-look");
+    let map = ["map", "--cy", "0,1e3", "--speed", "20", "--irregularity", "low", "--length", "5", "--run-in", "1"];
+    // /dev/stdout into a file the shell opened: after BEFORE, before AFTER, nothing replaced.
+    for (redirect, keep) in [(">", false), (">>", true)] {
+        let f = d.join(format!("grp{}.txt", redirect.len()));
+        std::fs::write(&f, "OLD\n").unwrap();
+        let script = format!(
+            "{{ echo BEFORE; {} {} --output /dev/stdout; echo AFTER; }} {redirect} {}",
+            bin(),
+            map.join(" "),
+            s(&f)
+        );
+        let o = Command::new("sh").args(["-c", &script]).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let first = if keep { 1 } else { 0 };
+        assert_eq!(keep, lines[0] == "OLD", "{redirect}: {text}");
+        assert_eq!(lines[first], "BEFORE", "{text}");
+        assert!(lines[first + 1].starts_with("# bogieopt-study"), "{text}");
+        assert_eq!(*lines.last().unwrap(), "AFTER", "{text}");
+    }
+    // A full disk while the rows stream out: the output named, the old file intact, no
+    // temporary left.
+    let out = d.join("out.csv");
+    std::fs::write(&out, "old\n").unwrap();
+    let mut args: Vec<&str> = map.to_vec();
+    args.extend(["--output", s(&out)]);
+    let o = run_env(&args, &[("BOGIEOPT_TEST_FAIL_WRITE", "out.csv#rows")], Duration::from_secs(60)).unwrap();
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains(s(&out)) && e.contains("No space left"), "{e}");
+    assert!(!e.contains(".tmp"), "the temporary is not named: {e}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old\n");
+    assert!(std::fs::read_dir(&d).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".tmp")));
+    // --plots in a folder that takes no new entry (as root only /proc refuses one).
+    let ro = d.join("ro");
+    std::fs::create_dir_all(&ro).unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+    let plots = if std::fs::write(ro.join("probe"), "x").is_ok() {
+        "/proc/bogieopt-plots".into()
+    } else {
+        s(&ro.join("pl")).to_string()
+    };
+    let mut args: Vec<&str> = map.to_vec();
+    args.extend(["--output", s(&out), "--plots", &plots]);
+    assert_user_error(&args, &["--plots", "cannot create"], Duration::from_secs(30));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old\n", "refused before the output was touched");
+    // --compare-output on the --output file, also by another name.
+    let mut args: Vec<&str> = map.to_vec();
+    let other_name = format!("{}/./out.csv", s(&d));
+    args.extend(["--output", s(&out), "--compare", "1e5,1e3,1e5", "--compare-output", &other_name]);
+    assert_user_error(&args, &["--compare-output", "--output"], Duration::from_secs(30));
+    // --resume of a folder without a checkpoint.
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    assert_user_error(
+        &["optimize", "--resume", s(&empty)],
+        &["holds no checkpoint.json", "--out"],
+        Duration::from_secs(30),
+    );
+    // critical-speed settings named by their flags.
+    assert_user_error(&["critical-speed", "--settle", "1e9"], &["--settle", "1e6"], Duration::from_secs(30));
+    let e = assert_user_error(
+        &["critical-speed", "--method", "grid", "--v-min", "0.001", "--v-max", "1"],
+        &["--v-min 0.001", "raise --v-min"],
+        Duration::from_secs(30),
+    );
+    assert!(stderr(&e).starts_with("error: --v-min"), "{}", stderr(&e));
+    // Devices read as profiles and shards stop at their caps.
+    assert_user_error(&["geometry", "--wheel", "/dev/zero"], &["/dev/zero"], Duration::from_secs(30));
+    assert_user_error(&["merge", "/dev/zero"], &["/dev/zero", "longer than"], Duration::from_secs(60));
 }
