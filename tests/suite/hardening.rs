@@ -714,6 +714,10 @@ fn a_closed_pipe_or_a_full_disk_on_standard_output_does_not_panic() {
         "geometry --conicity",
         "contact --a 0.006 --b 0.004 --normal 50000 --xi 0.001",
         "simulate --length 5 --run-in 0",
+        // The audit's second look: these held already, untested until now.
+        "geometry",
+        "montecarlo --realisations 2 --length 5 --run-in 0",
+        "critical-speed --method grid --geometry conicity --v-min 20 --v-max 30 --step 10 --tolerance 5 --settle 20 --window 20",
     ] {
         let (rc, e) = into_closed_pipe(&d, cmd, "(exec 0<&-; sleep 0.5)");
         assert_eq!(rc, "0", "{cmd}: {e}");
@@ -1384,4 +1388,15 @@ fn the_second_look_at_outputs_and_messages() {
     // Devices read as profiles and shards stop at their caps.
     assert_user_error(&["geometry", "--wheel", "/dev/zero"], &["/dev/zero"], Duration::from_secs(30));
     assert_user_error(&["merge", "/dev/zero"], &["/dev/zero", "longer than"], Duration::from_secs(60));
+    // A folder, `.` and a read-only file as the output of critical-speed and geometry:
+    // refused before any work, naming the flag.
+    let ro_file = d.join("ro.csv");
+    std::fs::write(&ro_file, "x").unwrap();
+    std::fs::set_permissions(&ro_file, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for out in [s(&d), ".", s(&ro_file)] {
+        assert_user_error(&["critical-speed", "--output", out], &["--output"], Duration::from_secs(10));
+        assert_user_error(&["geometry", "--table", out], &["--table"], Duration::from_secs(10));
+        assert_user_error(&["geometry", "--plot", out], &["--plot"], Duration::from_secs(10));
+    }
+    assert_eq!(std::fs::read_to_string(&ro_file).unwrap(), "x");
 }

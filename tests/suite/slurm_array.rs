@@ -90,7 +90,8 @@ fn a_slurm_job_array_of_a_map_merges_into_the_unsharded_run() {
     let w = Command::new(BIN).args(&a).output().unwrap();
     assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
     let (mt, wt) = (std::fs::read_to_string(&merged).unwrap(), std::fs::read_to_string(&whole).unwrap());
-    assert_eq!(mt.lines().count(), 2 + 8, "header, columns and 8 points");
+    assert_eq!(mt.lines().count(), 2 + 8 + 1, "header, columns, 8 points and the end check");
+    assert!(mt.lines().last().unwrap().starts_with("# bogieopt-end"), "{mt}");
     assert_eq!(mt, wt, "the merged job array equals the unsharded run byte for byte");
     let _ = std::fs::remove_dir_all(&dir);
 }
