@@ -10,6 +10,8 @@ struct Accumulators {
     max_abs_y: real,
     flange_steps: real,
     peak_flange: real,
+    flange_wear_sq: real,
+    flange_wear_c: real,
 }
 
 struct Kahan {
@@ -43,5 +45,10 @@ fn accumulators_add(acc: Accumulators, in_window: bool, out: Outputs, y: real) -
     a.flange_steps += select(z, real(1.0), in_window & touching);
     let f = lmax(abs(out.flange_force[0]), abs(out.flange_force[1]));
     a.peak_flange = select(a.peak_flange, lmax(a.peak_flange, f), in_window);
+    // `flange_wear_sq`: the flange's part of the wear integrand.
+    let fw = half * (out.flange_wear[0] * out.flange_wear[0] + out.flange_wear[1] * out.flange_wear[1]);
+    let kf = kahan_add(a.flange_wear_sq, a.flange_wear_c, select(z, fw, in_window));
+    a.flange_wear_sq = kf.s;
+    a.flange_wear_c = kf.c;
     return a;
 }

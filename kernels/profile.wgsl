@@ -147,7 +147,8 @@ fn profile_wheels(m: ModelLanes, tr_in: TrackSample, st: State, u: real, du: rea
             fz_wheel += fz_t;
             sums[3] += c.arm * fz_t + c.r * fy_t;
             sums[4] += -c.arm * f.fx + c.cos * f.mz;
-            wear += wear_number(f, p.xi, p.eta, p.spin);
+            let work = wear_number(f, p.xi, p.eta, p.spin);
+            wear += work;
             normal_sum += p.normal;
             if region == 0u {
                 out.xi[i] = p.xi;
@@ -156,6 +157,7 @@ fn profile_wheels(m: ModelLanes, tr_in: TrackSample, st: State, u: real, du: rea
                 out.creep[i] = f;
             } else {
                 out.flange_force[i] = fy_t;
+                out.flange_wear[i] = work;
             }
         }
         out.normal[i] = normal_sum;

@@ -23,6 +23,9 @@ struct Outputs {
     wear: array<real, 2>,
     flange_overlap: array<real, 2>,
     flange_force: array<real, 2>,
+    // The flange's part of `wear` (its creep work): flange friction in the paper and
+    // conicity geometries, the flange contact's FASTSIM work in the profile one.
+    flange_wear: array<real, 2>,
     sum_y: real,
     accel: array<real, 3>,
     yq: array<real, 2>,
@@ -61,6 +64,35 @@ fn first_non_finite(st: State) -> u32 {
         }
     }
     return FAIL_OK;
+}
+
+// `flange_friction` of src/dynamics/rhs.rs: the friction of a flange pressed with `push`
+// (N) sliding with the creepages `xi` (longitudinal, at the flange radius) and `zeta`
+// (vertical): Kalker's linear force of the tread's ellipse scaled to the flange load,
+// saturated as Vermeulen & Johnson (1964) at μ_f push; its creep work |fx ξ + fz ζ|.
+struct FlangeFriction {
+    fx: real,
+    fz: real,
+    wear: real,
+}
+
+fn flange_friction(m: ModelLanes, push: real, xi: real, zeta: real) -> FlangeFriction {
+    let r = m.raw;
+    let zero = real(0.0);
+    let cap = r.flange_mu * push;
+    let scale = cbrt(lmax(push * m.inv_n_ref, HERTZ_FLOOR));
+    let ab = real(8.0 / 3.0) * r.a_ref * r.b_ref * scale * scale;
+    let lin_x = ab / r.l1_per_a * xi;
+    let lin_z = ab / r.l2_per_a * zeta;
+    let lin = sqrt(lin_x * lin_x + lin_z * lin_z);
+    let u = lin / lmax(cap, FLANGE_CAP_FLOOR);
+    let three = real(3.0);
+    let third = real(1.0 / 3.0);
+    let ratio = select(real(1.0) / u, real(1.0) - u * third + u * u * real(1.0 / 27.0), u < three);
+    let on = cap > zero;
+    let fx = select(zero, -(ratio * lin_x), on);
+    let fz = select(zero, -(ratio * lin_z), on);
+    return FlangeFriction(fx, fz, abs(fx * xi + fz * zeta));
 }
 
 // `lid`: the invocation's index in its workgroup, for the strip-parallel mapping.
@@ -143,22 +175,38 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
             let overlap = s * rel_y - r.flange_gap;
             let overlap_rate = s * rel_vy;
             let push = lmax(r.flange_k * overlap + r.flange_c * overlap_rate, zero);
-            let flange = select(zero, -s * push, overlap > zero);
+            let touching = overlap > zero;
+            let flange = select(zero, -s * push, touching);
             let fy_wheel = fy_t + flange;
-            fx_sum += f.fx;
+            var wear = wear_number(f, p.xi, p.eta, p.spin);
+            var fx_wheel = f.fx;
+            var fz_wheel = fz_t;
+            var mx = sa0 * fz_t + r.r0 * fy_wheel;
+            // Flange friction: per lane here, which is the CPU's uniform branch lane by lane
+            // (a lane that does not rub adds exact zeros there).
+            if touching & (r.flange_mu > zero) {
+                let zeta = (vz + sa0 * vphi - v * tr.dz[i]) * m.inv_speed;
+                let ff = flange_friction(m, push, p.xi - r.flange_dr * m.inv_r0, zeta);
+                fx_wheel += ff.fx;
+                fz_wheel += ff.fz;
+                mx += sa0 * ff.fz;
+                wear += ff.wear;
+                out.flange_wear[i] = ff.wear;
+            }
+            fx_sum += fx_wheel;
             fy_sum += fy_wheel;
-            fz_sum += fz_t;
-            mx_sum += sa0 * fz_t + r.r0 * fy_wheel;
-            mz_sum += -sa0 * f.fx + r.cos_d0 * f.mz;
+            fz_sum += fz_wheel;
+            mx_sum += mx;
+            mz_sum += -sa0 * fx_wheel + r.cos_d0 * f.mz;
             out.xi[i] = p.xi;
             out.eta[i] = p.eta;
             out.spin[i] = p.spin;
             out.normal[i] = normal;
-            out.wear[i] = wear_number(f, p.xi, p.eta, p.spin);
+            out.wear[i] = wear;
             out.creep[i] = f;
             out.flange_overlap[i] = overlap;
             out.flange_force[i] = flange;
-            out.yq[i] = y_over_q(m, s, fy_wheel, fz_t);
+            out.yq[i] = y_over_q(m, s, fy_wheel, fz_wheel);
         }
     }
     // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.

@@ -52,6 +52,8 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
         state[S_MAX_ABS_Y * pad + i],
         state[S_FLANGE_STEPS * pad + i],
         state[S_PEAK_FLANGE * pad + i],
+        state[S_FLANGE_WEAR_SQ * pad + i],
+        state[S_FLANGE_WEAR_C * pad + i],
     );
     var sy_block = state[S_SY_BLOCK * pad + i];
     var max_yq = state[S_MAX_YQ * pad + i];
@@ -119,6 +121,8 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     state[S_MAX_ABS_Y * pad + i] = acc.max_abs_y;
     state[S_FLANGE_STEPS * pad + i] = acc.flange_steps;
     state[S_PEAK_FLANGE * pad + i] = acc.peak_flange;
+    state[S_FLANGE_WEAR_SQ * pad + i] = acc.flange_wear_sq;
+    state[S_FLANGE_WEAR_C * pad + i] = acc.flange_wear_c;
     state[S_SY_BLOCK * pad + i] = sy_block;
     state[S_MAX_YQ * pad + i] = max_yq;
     state[S_YQ_F * pad + i] = yq_f[0];

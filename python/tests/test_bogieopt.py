@@ -274,7 +274,7 @@ def test_ctrl_c_raises_keyboard_interrupt_between_blocks():
 
     code = (
         "import bogieopt, time, sys\n"
-        "n = 512\n"
+        "n = 8192\n"
         "c = {'scenario': ['P1'] * n, 'cx': [1e5] * n, 'cy': [1e3] * n, 'cz': [1e5] * n,"
         " 'speed': [30.0] * n, 'seed': list(range(n))}\n"
         "print('start', flush=True)\n"
@@ -287,9 +287,10 @@ def test_ctrl_c_raises_keyboard_interrupt_between_blocks():
     )
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "start"
-    time.sleep(1.5)
+    time.sleep(0.5)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
-    # 512 candidates of 600 m take ~40 s on one thread; the interrupt lands within a block.
+    # 8192 candidates of 600 m on one thread take far longer than the interrupt's delay on
+    # any machine (512 ended before a 1.5 s interrupt on a Zen 4 EPYC); it lands within a block.
     assert out.startswith("interrupted after"), (out, err)
     assert float(out.split()[2]) < 10.0, out

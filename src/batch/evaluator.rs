@@ -247,12 +247,6 @@ impl Evaluator {
                     "dampers.series_kx/_ky/_kz > 0 (Maxwell dampers) run on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have rigid dampers; allowed on the GPU: 0".into(),
                 ));
             }
-            let friction = cands.iter().map(|c| crate::sim::setup::flange_friction(&c.params)).find(|&mu| mu > 0.0);
-            if let Some(mu) = friction {
-                return Err(SimError::GpuSetup(format!(
-                    "flange.mu = {mu} (flange friction) runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have a frictionless flange; allowed on the GPU: flange.mu = 0"
-                )));
-            }
         }
         let total: u64 = cands.iter().map(|c| c.steps()).sum();
         let mut done = 0u64;

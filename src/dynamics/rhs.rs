@@ -85,6 +85,10 @@ fn y_over_q<L: Lane>(m: &ModelLanes<L>, s: L, fy: L, fz: L) -> L {
 /// finite when contact is lost (the traction bound is then 0).
 pub const HERTZ_FLOOR: f64 = 1e-12;
 
+/// Floor of the flange friction's bound μ_f P (N) in its ratio u = |F_lin| / (μ_f P): a
+/// lane that does not rub (P = 0) divides by it, and its force is masked to zero.
+pub const FLANGE_CAP_FLOOR: f64 = 1e-30;
+
 const SIGMA: [f64; 2] = [1.0, -1.0];
 
 /// Time derivative of `st` at arc position s = V t + x, and the outputs at that state.
@@ -508,7 +512,7 @@ pub fn flange_friction<L: Lane>(m: &ModelLanes<L>, push: L, xi: L, zeta: L) -> F
     let lin_x = ab / m.l1_per_a * xi;
     let lin_z = ab / m.l2_per_a * zeta;
     let lin = (lin_x * lin_x + lin_z * lin_z).sqrt();
-    let u = lin / cap.max(L::splat(1e-30));
+    let u = lin / cap.max(L::splat(FLANGE_CAP_FLOOR));
     let three = L::splat(3.0);
     let third = L::splat(1.0 / 3.0);
     let ratio = L::select(u.lt(three), L::splat(1.0) - u * third + u * u * L::splat(1.0 / 27.0), L::splat(1.0) / u);

@@ -187,13 +187,4 @@ fn bad_flange_friction_names_the_field() {
     }
 }
 
-/// The GPU kernels have a frictionless flange: a candidate with flange friction is
-/// refused before any work (a user error), naming the parameter.
-#[test]
-fn gpu_backend_refuses_flange_friction() {
-    let mut p = params(Model::Wheelset);
-    p.track.length = 10.0;
-    p.flange.mu = 0.2;
-    let Some(e) = crate::common::gpu_error(Candidate::new(Arc::new(p), "P1").unwrap()) else { return };
-    assert!(matches!(e, bogieopt::sim::SimError::GpuSetup(_)) && e.to_string().contains("flange.mu"), "{e}");
-}
+// The wheelset model's flange friction on the GPU: `gpu::gpu_flange_friction_matches_the_reference`.

@@ -96,6 +96,10 @@ fn assert_close(what: &str, refs: &[Outcome], got: &[Outcome], tol: f64, abs_saf
         // shift-force records the host reads back).
         let (q, r) = (a.max_y_over_q, b.max_y_over_q);
         assert!(rel(q, r) < tol, "{what} lane {i} Y/Q: {q} vs {r}");
+        // The flange's part of Γw (flange friction; the profile's flange contact): zero on
+        // both, or within the tolerance.
+        let (f, g) = (a.wear_flange, b.wear_flange);
+        assert!((f == 0.0 && g == 0.0) || rel(f, g) < tol, "{what} lane {i} flange wear: {f} vs {g}");
         worst = worst.max(rel(a.wear, b.wear)).max(rel(a.comfort, b.comfort)).max(rel(x, y));
     }
     eprintln!("{what}: largest relative difference of Γw, Γc, Γs {worst:.2e} (allowed {tol:.0e})");
@@ -148,6 +152,8 @@ fn gpu_profile_geometry_matches_the_reference() {
     let cands = shortened(profile_batch(), 10.0, 20.0);
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
     assert!(reference.iter().any(|o| o.flange_contact_fraction > 0.0), "some lane reaches the flange");
+    // Its FASTSIM work is the flange's part of Γw, which the GPU reported as 0 before.
+    assert!(reference.iter().any(|o| o.wear_flange > 0.0), "some lane's flange does creep work");
     let got = ev.evaluate(&cands, None).unwrap();
     assert_close("gpu f32 profile vs scalar f64", &reference, &got, 1e-3, 1.0);
     drop(ev);
@@ -155,6 +161,37 @@ fn gpu_profile_geometry_matches_the_reference() {
         let mut ev = gpu_evaluator(Precision::F64).unwrap();
         let got = ev.evaluate(&cands, None).unwrap();
         assert_close("gpu f64 profile vs scalar f64", &reference, &got, 1e-9, 0.0);
+    }
+}
+
+/// Flange friction (issue 19: `flange.mu` > 0 in the paper and conicity geometries) on the
+/// GPU: f32 within 1e-3 and f64 within 1e-9 of the scalar reference, Γw and its flange
+/// part (`wear_flange`) included; the mixed batch's flanging lanes rub.
+#[test]
+fn gpu_flange_friction_matches_the_reference() {
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let cands: Vec<Candidate> = mixed_batch()
+        .into_iter()
+        .map(|mut c| {
+            Arc::make_mut(&mut c.params).flange.mu = 0.15;
+            c
+        })
+        .collect();
+    let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+    let rubbing = reference.iter().filter(|o| o.status.is_ok() && o.wear_flange > 0.0).count();
+    assert!(rubbing >= 3, "the curve lanes rub: {rubbing}");
+    let frictionless = evaluate(&mixed_batch(), Backend::Scalar, Some(2), None).unwrap();
+    assert!(
+        reference.iter().zip(&frictionless).any(|(a, b)| a.status.is_ok() && a.wear != b.wear),
+        "friction changes Γw"
+    );
+    let got = ev.evaluate(&cands, None).unwrap();
+    assert_close("gpu f32 flange friction vs scalar f64", &reference, &got, 1e-3, 1.0);
+    drop(ev);
+    if has_f64() {
+        let mut ev = gpu_evaluator(Precision::F64).unwrap();
+        let got = ev.evaluate(&cands, None).unwrap();
+        assert_close("gpu f64 flange friction vs scalar f64", &reference, &got, 1e-9, 0.0);
     }
 }
 

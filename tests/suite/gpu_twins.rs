@@ -132,13 +132,24 @@ fn models() -> (Vec<Candidate>, Vec<ModelScalars>) {
     let paper = Arc::new(p.clone());
     p.contact.geometry = Geometry::Conicity;
     let cone = Arc::new(p);
+    // The second half with flange friction (issue 19), which the states on the flange use.
+    let rubbing = |a: &Arc<Params>| {
+        let mut q = (**a).clone();
+        q.flange.mu = 0.15;
+        // A 3 mm clearance puts the last three states (3.4–5.2 mm) on the flange.
+        q.flange.gap = 3e-3;
+        Arc::new(q)
+    };
+    let (paper_f, cone_f) = (rubbing(&paper), rubbing(&cone));
     let mut cands = Vec::new();
     for k in 0..10usize {
-        let mut c = Candidate::new(
-            if k % 2 == 0 { paper.clone() } else { cone.clone() },
-            ["P1", "P2", "P3", "P4", "P5"][k % 5],
-        )
-        .unwrap();
+        let params = match (k % 2 == 0, k >= 5) {
+            (true, false) => paper.clone(),
+            (false, false) => cone.clone(),
+            (true, true) => paper_f.clone(),
+            (false, true) => cone_f.clone(),
+        };
+        let mut c = Candidate::new(params, ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
         c.speed = c.scenario.speed * (0.7 + 0.05 * k as f64);
         c.dampers = [1e5 + 3e4 * k as f64, 1e3 + 4e3 * k as f64, 5e4];
         cands.push(c);
@@ -182,6 +193,7 @@ fn rhs_shader_matches_its_cpu_twins() {
     // f32 twin: the derivative and the outputs, the inputs rounded to f32 on entry.
     let mut cpu_d = Vec::new();
     let mut cpu_sum_y = Vec::new();
+    let mut rubbing = 0;
     for i in 0..ms.len() {
         let m = ModelLanes::<f32>::gather(std::slice::from_ref(&ms[i]));
         let t = &tracks[i];
@@ -190,7 +202,9 @@ fn rhs_shader_matches_its_cpu_twins() {
         let (d, out) = rhs_f32(&m, &grid, None, &tr, &to_f32_state(&states[i]));
         cpu_d.push(State { q: d.q.map(|x| x as f64), v: d.v.map(|x| x as f64), d: [0.0; 5] });
         cpu_sum_y.push(out.sum_y as f64);
+        rubbing += out.flange_wear.iter().filter(|w| **w > 0.0).count();
     }
+    assert!(rubbing >= 2, "some states rub their flange (flange friction in the twins): {rubbing}");
     let gpu = twin::rhs(&ctx, Precision::F32, &grid, &ms, &tracks, &states).unwrap();
     let gpu_d: Vec<State<f64>> = gpu.iter().map(|o| o.d).collect();
     let (a, b) = (state_rows(&cpu_d), state_rows(&gpu_d));

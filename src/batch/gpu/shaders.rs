@@ -144,7 +144,7 @@ pub fn grid_constants(g: &Grid, precision: Precision) -> String {
 /// and the Newton steps that refine them in f64 (none in f32, where they are the CPU f32
 /// lanes' functions themselves).
 pub fn kernel_constants(precision: Precision) -> String {
-    use crate::dynamics::rhs::{HERTZ_FLOOR, YQ_FLOOR};
+    use crate::dynamics::rhs::{FLANGE_CAP_FLOOR, HERTZ_FLOOR, YQ_FLOOR};
     use crate::lane::scalar_f32::{CBRT_F32_B1, RSQRT_F32_MAGIC};
     use crate::sim::run::YQ_FILTER_LENGTH;
     let newton = match precision {
@@ -154,6 +154,7 @@ pub fn kernel_constants(precision: Precision) -> String {
     let mut s = format!("const YQ_FLOOR: real = {YQ_FLOOR:?};\n");
     s += &format!("const YQ_FILTER_LENGTH: real = {YQ_FILTER_LENGTH:?};\n");
     s += &format!("const HERTZ_FLOOR: real = {HERTZ_FLOOR:?};\n");
+    s += &format!("const FLANGE_CAP_FLOOR: real = {FLANGE_CAP_FLOOR:?};\n");
     s += &format!("const CBRT_F32_B1: u32 = {CBRT_F32_B1}u;\n");
     s += &format!("const RSQRT_F32_MAGIC: u32 = {RSQRT_F32_MAGIC}u;\n");
     s += &format!("const RSQRT_REAL_NEWTON: u32 = {newton}u;\nconst CBRT_REAL_NEWTON: u32 = {newton}u;\n");
