@@ -273,7 +273,10 @@ def test_ctrl_c_raises_keyboard_interrupt_between_blocks():
     import signal
 
     code = (
-        "import bogieopt, time, sys\n"
+        "import bogieopt, time, sys, signal\n"
+        # A shell that starts a job in the background (`cmd &` without job control) hands it
+        # SIGINT ignored, and Python then installs no handler: restore Python's own.
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "n = 8192\n"
         "c = {'scenario': ['P1'] * n, 'cx': [1e5] * n, 'cy': [1e3] * n, 'cz': [1e5] * n,"
         " 'speed': [30.0] * n, 'seed': list(range(n))}\n"
