@@ -17,6 +17,9 @@ $B critical-speed --method grid --geometry conicity --json --output critical_con
 $B critical-speed --method grid --geometry paper --json --output critical_paper.csv > critical_paper.json
 # Table 4 with the profile geometry (the paper study's settings otherwise).
 $B optimize --scenario all --geometry profile --out table4
+# The same with the speed search's stability check at its default (issue 19: margin 1.1,
+# flange criterion), which `table4` predates; the numbers come out the same.
+$B optimize --scenario all --geometry profile --out table4_stability > table4_stability.stdout
 # Figure 2's map in the profile geometry.
 mkdir -p figure2
 $B map --geometry profile --output figure2/figure2_profile.csv --plots figure2
