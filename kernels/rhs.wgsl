@@ -1,10 +1,12 @@
 // Mirror of src/dynamics/rhs.rs (and `State` of src/dynamics/mod.rs): the right-hand side
 // of the 5-DOF wheelset, same names, same order of operations.
 
-// q = [x, y, z, ψ, φ], v = their rates.
+// q = [x, y, z, ψ, φ], v = their rates, d = the Maxwell dampers' force sums
+// [x, y, z, φ, ψ] (`State::d`; zero and constant for rigid dampers).
 struct State {
     q: array<real, 5>,
     v: array<real, 5>,
+    d: array<real, 5>,
 }
 
 struct TrackSample {
@@ -50,6 +52,7 @@ fn axpy(st: State, h: real, d: State) -> State {
     for (var i = 0u; i < 5u; i++) {
         r.q[i] = a.q[i] + h * b.q[i];
         r.v[i] = a.v[i] + h * b.v[i];
+        r.d[i] = a.d[i] + h * b.d[i];
     }
     return r;
 }
@@ -61,6 +64,12 @@ fn first_non_finite(st: State) -> u32 {
     for (var i = 0u; i < 5u; i++) {
         if !is_finite(s.q[i]) || !is_finite(s.v[i]) {
             return FAIL_NONFINITE_X + i;
+        }
+    }
+    // A damper state alone non-finite: the CPU's code for it is the first coordinate's.
+    for (var i = 0u; i < 5u; i++) {
+        if !is_finite(s.d[i]) {
+            return FAIL_NONFINITE_X;
         }
     }
     return FAIL_OK;
@@ -211,11 +220,25 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
     }
     // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.
     out.sum_y = -fy_sum;
-    fx_sum -= r.kx2 * x + r.cx2 * vx;
-    fy_sum -= r.ky2 * y + r.cy2 * vy;
-    fz_sum -= r.kz2 * z + r.cz2 * vz;
-    mx_sum -= r.arm2 * (r.kz2 * phi + r.cz2 * vphi);
-    mz_sum -= r.arm2 * (r.kx2 * psi + r.cx2 * vpsi);
+    // `ground_suspension` / `damper_sums` of src/dynamics/rhs.rs: a rigid damper's sum is
+    // C g, a Maxwell damper's its state D, with Ḋ = r (C g − D).
+    let g = array<real, 5>(vx, vy, vz, vphi, vpsi);
+    let coeff = array<real, 5>(r.cx2, r.cy2, r.cz2, r.cz2, r.cx2);
+    let rate = array<real, 5>(r.maxwell_rate_x, r.maxwell_rate_y, r.maxwell_rate_z, r.maxwell_rate_z, r.maxwell_rate_x);
+    var c: array<real, 5>;
+    var dd: array<real, 5>;
+    var sd = st.d;
+    for (var k = 0u; k < 5u; k++) {
+        let rigid = coeff[k] * g[k];
+        let series = rate[k] > zero;
+        c[k] = select(rigid, sd[k], series);
+        dd[k] = select(zero, rate[k] * (rigid - sd[k]), series);
+    }
+    fx_sum -= r.kx2 * x + c[0];
+    fy_sum -= r.ky2 * y + c[1];
+    fz_sum -= r.kz2 * z + c[2];
+    mx_sum -= r.arm2 * (r.kz2 * phi + c[3]);
+    mz_sum -= r.arm2 * (r.kx2 * psi + c[4]);
 
     let one = real(1.0);
     let ky = one - kappa * y;
@@ -228,5 +251,6 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
     var d: State;
     d.q = st.v;
     d.v = array<real, 5>(ax, ay, az, apsi, aphi);
+    d.d = dd;
     return Derivative(d, out);
 }

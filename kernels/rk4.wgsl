@@ -30,6 +30,7 @@ fn rk4_step(m: ModelLanes, st: State, dt: real, sixth: real, realisation: u32, s
             for (var i = 0u; i < 5u; i++) {
                 sum.q[i] += w * k.q[i];
                 sum.v[i] += w * k.v[i];
+                sum.d[i] += w * k.d[i];
             }
         }
         k_prev = k;
@@ -39,6 +40,7 @@ fn rk4_step(m: ModelLanes, st: State, dt: real, sixth: real, realisation: u32, s
     for (var i = 0u; i < 5u; i++) {
         r.q[i] = a.q[i] + sixth * sum.q[i];
         r.v[i] = a.v[i] + sixth * sum.v[i];
+        r.d[i] = a.d[i] + sixth * sum.d[i];
     }
     return Step(r, first);
 }

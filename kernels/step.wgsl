@@ -43,6 +43,7 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     for (var c = 0u; c < 5u; c++) {
         st.q[c] = state[(S_Q + c) * pad + i];
         st.v[c] = state[(S_V + c) * pad + i];
+        st.d[c] = state[(S_DAMPER + c) * pad + i];
     }
     var acc = Accumulators(
         state[S_WEAR_SQ * pad + i],
@@ -113,6 +114,7 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     for (var c = 0u; c < 5u; c++) {
         state[(S_Q + c) * pad + i] = st.q[c];
         state[(S_V + c) * pad + i] = st.v[c];
+        state[(S_DAMPER + c) * pad + i] = st.d[c];
     }
     state[S_WEAR_SQ * pad + i] = acc.wear_sq;
     state[S_ACCEL_SQ * pad + i] = acc.accel_sq;

@@ -242,11 +242,6 @@ impl Evaluator {
                     "--model bogie runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels are the wheelset model's (issue 19)".into(),
                 ));
             }
-            if cands.iter().any(|c| crate::sim::setup::has_series_stiffness(&c.params)) {
-                return Err(SimError::GpuSetup(
-                    "dampers.series_kx/_ky/_kz > 0 (Maxwell dampers) run on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels have rigid dampers; allowed on the GPU: 0".into(),
-                ));
-            }
         }
         let total: u64 = cands.iter().map(|c| c.steps()).sum();
         let mut done = 0u64;

@@ -195,6 +195,42 @@ fn gpu_flange_friction_matches_the_reference() {
     }
 }
 
+/// Dampers with series stiffness (Maxwell elements, issue 19) on the GPU: the mixed batch
+/// with bushes of 2e6 N/m behind every damper (c/k of 25–250 ms for Cx and Cz, 0–5 ms for
+/// Cy, where Cy < 1e3 N s/m falls under the rigid rule c/k < dt) and, for half the lanes,
+/// flange friction: f32 within 1e-3 and f64 within 1e-9 of the scalar reference; the
+/// bushes change Γw.
+#[test]
+fn gpu_maxwell_dampers_match_the_reference() {
+    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let cands: Vec<Candidate> = mixed_batch()
+        .into_iter()
+        .enumerate()
+        .map(|(k, mut c)| {
+            let p = Arc::make_mut(&mut c.params);
+            p.dampers.series_kx = 2e6;
+            p.dampers.series_ky = 2e6;
+            p.dampers.series_kz = 2e6;
+            if k % 2 == 0 {
+                p.flange.mu = 0.15;
+            }
+            c
+        })
+        .collect();
+    let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+    let rigid = evaluate(&mixed_batch(), Backend::Scalar, Some(2), None).unwrap();
+    let changed = reference.iter().zip(&rigid).filter(|(a, b)| a.status.is_ok() && a.wear != b.wear).count();
+    assert!(changed >= 8, "the bushes change Γw: {changed} lanes");
+    let got = ev.evaluate(&cands, None).unwrap();
+    assert_close("gpu f32 Maxwell vs scalar f64", &reference, &got, 1e-3, 1.0);
+    drop(ev);
+    if has_f64() {
+        let mut ev = gpu_evaluator(Precision::F64).unwrap();
+        let got = ev.evaluate(&cands, None).unwrap();
+        assert_close("gpu f64 Maxwell vs scalar f64", &reference, &got, 1e-9, 0.0);
+    }
+}
+
 /// A speed ramp (the critical-speed runs) on the GPU: the same lanes as the mixed batch,
 /// each slowing at 1.5 m/s² after 10 m, within the tolerances of constant-speed lanes.
 #[test]

@@ -109,14 +109,10 @@ fn maxwell_backends_agree() {
 /// A negative series stiffness names the field; the GPU kernels have rigid dampers and
 /// refuse a candidate with series stiffness before any work.
 #[test]
-fn bad_series_stiffness_names_the_field_and_the_gpu_refuses_it() {
+fn bad_series_stiffness_names_the_field() {
     for path in ["dampers.series_kx", "dampers.series_ky", "dampers.series_kz"] {
         let e = Params::defaults().with_overrides(&[(path.into(), "-1".into())]).unwrap_err().to_string();
         assert!(e.contains(path) && e.contains("-1"), "{e}");
     }
-    let mut p = Params::defaults();
-    p.track.length = 10.0;
-    p.dampers.series_kz = 5e6;
-    let Some(e) = crate::common::gpu_error(Candidate::new(Arc::new(p), "P1").unwrap()) else { return };
-    assert!(matches!(e, bogieopt::sim::SimError::GpuSetup(_)) && e.to_string().contains("series_k"), "{e}");
 }
+// The wheelset model's Maxwell dampers on the GPU: `gpu::gpu_maxwell_dampers_match_the_reference`.
