@@ -17,11 +17,13 @@ fn io_set(row: u32, i: u32, v: real) {
     io[row * params.padded + i] = v;
 }
 
+// A state in TWIN_STATE_ROWS rows: q, v, then the Maxwell dampers' d.
 fn io_state(row: u32, i: u32) -> State {
     var st: State;
     for (var c = 0u; c < 5u; c++) {
         st.q[c] = io_get(row + c, i);
         st.v[c] = io_get(row + 5u + c, i);
+        st.d[c] = io_get(row + 10u + c, i);
     }
     return st;
 }
@@ -31,6 +33,7 @@ fn io_set_state(row: u32, i: u32, st: State) {
     for (var c = 0u; c < 5u; c++) {
         io_set(row + c, i, s.q[c]);
         io_set(row + 5u + c, i, s.v[c]);
+        io_set(row + 10u + c, i, s.d[c]);
     }
 }
 
@@ -60,7 +63,7 @@ fn twin_rhs(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_ind
     let res = rhs(m, tr, io_state(TWIN_RHS_STATE, i), lid);
     io_set_state(TWIN_RHS_OUT, i, res.d);
     var o = res.out;
-    let k = TWIN_RHS_OUT + 10u;
+    let k = TWIN_RHS_OUT + TWIN_STATE_ROWS;
     for (var w = 0u; w < 2u; w++) {
         io_set(k + w, i, o.normal[w]);
         io_set(k + 2u + 3u * w, i, o.creep[w].fx);
@@ -73,12 +76,13 @@ fn twin_rhs(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_ind
     io_set(k + 14u, i, o.sum_y);
 }
 
-// One step from t = 0 at the lane's model speed, on its realisation (row TWIN_RK4_OUT + 10).
+// One step from t = 0 at the lane's model speed, on its realisation (row
+// TWIN_RK4_OUT + TWIN_STATE_ROWS).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn twin_rk4(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
     let i = lane_index(wid, lid);
     let m = from_raw(model_raw(i, params.padded));
-    let realisation = u32(io_get(TWIN_RK4_OUT + 10u, i));
+    let realisation = u32(io_get(TWIN_RK4_OUT + TWIN_STATE_ROWS, i));
     let step = rk4_step(m, io_state(0u, i), consts[C_DT], consts[C_SIXTH], realisation, m.raw.speed, real(0.0), lid);
     io_set_state(TWIN_RK4_OUT, i, step.next);
 }

@@ -149,6 +149,14 @@ fn models() -> (Vec<Candidate>, Vec<ModelScalars>) {
             (true, true) => paper_f.clone(),
             (false, true) => cone_f.clone(),
         };
+        // Every third lane with damper bushes (Maxwell states, issue 19).
+        let params = if k % 3 == 0 {
+            let mut q = (*params).clone();
+            (q.dampers.series_kx, q.dampers.series_ky, q.dampers.series_kz) = (2e6, 2e6, 2e6);
+            Arc::new(q)
+        } else {
+            params
+        };
         let mut c = Candidate::new(params, ["P1", "P2", "P3", "P4", "P5"][k % 5]).unwrap();
         c.speed = c.scenario.speed * (0.7 + 0.05 * k as f64);
         c.dampers = [1e5 + 3e4 * k as f64, 1e3 + 4e3 * k as f64, 5e4];
@@ -168,19 +176,31 @@ fn states_and_tracks(n: usize) -> (Vec<State<f64>>, Vec<TrackSample<f64>>) {
         st.push(State {
             q: [1e-4 * s, 8e-3 * (s - 0.3), -2e-5 * s, 3e-3 * (0.5 - s), 1e-3 * s],
             v: [1e-3, 0.05 * (0.5 - s), 0.01 * s, 0.02 * s, -0.01],
-            d: [0.0; 5],
+            // Damper force sums (N; used where a lane has bushes, ignored where not).
+            d: [300.0 * s, -150.0, 80.0 * s, 40.0, -25.0 * s],
         });
         tr.push(TrackSample { z: [1e-3 * s, -5e-4], dz: [1e-3, -2e-3 * s], y: 1e-3 * (0.5 - s), dy: 5e-4 });
     }
     (st, tr)
 }
 
+/// The state's 15 rows: q, v, then the damper states d.
 fn state_rows(v: &[State<f64>]) -> Vec<Vec<f64>> {
-    (0..10).map(|c| v.iter().map(|s| if c < 5 { s.q[c] } else { s.v[c - 5] }).collect()).collect()
+    (0..15)
+        .map(|c| {
+            v.iter()
+                .map(|s| match c {
+                    0..5 => s.q[c],
+                    5..10 => s.v[c - 5],
+                    _ => s.d[c - 10],
+                })
+                .collect()
+        })
+        .collect()
 }
 
 fn to_f32_state(s: &State<f64>) -> State<f32> {
-    State { q: s.q.map(|x| x as f32), v: s.v.map(|x| x as f32), d: [0.0; 5] }
+    State { q: s.q.map(|x| x as f32), v: s.v.map(|x| x as f32), d: s.d.map(|x| x as f32) }
 }
 
 #[test]
@@ -200,7 +220,7 @@ fn rhs_shader_matches_its_cpu_twins() {
         let tr =
             TrackSample::<f32> { z: t.z.map(|x| x as f32), dz: t.dz.map(|x| x as f32), y: t.y as f32, dy: t.dy as f32 };
         let (d, out) = rhs_f32(&m, &grid, None, &tr, &to_f32_state(&states[i]));
-        cpu_d.push(State { q: d.q.map(|x| x as f64), v: d.v.map(|x| x as f64), d: [0.0; 5] });
+        cpu_d.push(State { q: d.q.map(|x| x as f64), v: d.v.map(|x| x as f64), d: d.d.map(|x| x as f64) });
         cpu_sum_y.push(out.sum_y as f64);
         rubbing += out.flange_wear.iter().filter(|w| **w > 0.0).count();
     }
@@ -213,6 +233,13 @@ fn rhs_shader_matches_its_cpu_twins() {
         eprintln!("rhs f32 {}: {:.1} ulp of the largest", names[c - 5], e / ULP32);
         assert!(e < TOL32, "rhs f32 {}: {e:e}", names[c - 5]);
     }
+    // The damper states' rates (zero where a lane has rigid dampers, on both).
+    for c in 10..15 {
+        let e = scaled_error(&a[c], &b[c]);
+        eprintln!("rhs f32 Ḋ{}: {:.1} ulp of the largest", c - 10, e / ULP32);
+        assert!(e < TOL32, "rhs f32 Ḋ{}: {e:e}", c - 10);
+    }
+    assert!(a[10].iter().any(|x| *x != 0.0), "some lanes have Maxwell dampers");
     for c in 0..5 {
         assert_eq!(a[c], b[c], "rhs f32: q̇ is v, exactly");
     }
@@ -227,10 +254,10 @@ fn rhs_shader_matches_its_cpu_twins() {
             .collect();
         let gpu = twin::rhs(&ctx, Precision::F64, &grid, &ms, &tracks, &states).unwrap();
         let (a, b) = (state_rows(&cpu), state_rows(&gpu.iter().map(|o| o.d).collect::<Vec<_>>()));
-        for c in 5..10 {
+        for c in 5..15 {
             let e = scaled_error(&a[c], &b[c]);
-            eprintln!("rhs f64 {}: {e:.2e} of the largest", names[c - 5]);
-            assert!(e < TOL64, "rhs f64 {}: {e:e}", names[c - 5]);
+            eprintln!("rhs f64 row {c}: {e:.2e} of the largest");
+            assert!(e < TOL64, "rhs f64 row {c}: {e:e}");
         }
     }
 }
@@ -256,16 +283,17 @@ fn rk4_step_shader_matches_its_cpu_twin() {
         .map(|i| State {
             q: std::array::from_fn(|c| bufs.get(sf::Q + c, i)),
             v: std::array::from_fn(|c| bufs.get(sf::V + c, i)),
-            d: [0.0; 5],
+            d: std::array::from_fn(|c| bufs.get(sf::DAMPER + c, i)),
         })
         .collect();
     let gpu = twin::rk4_step(&ctx, Precision::F32, &batch).unwrap();
     let (a, b) = (state_rows(&cpu), state_rows(&gpu));
     // Each state row against its scale over the set (a position's is mostly its start: one
     // step moves it by about a thousandth, so an ulp of the result is the bound there).
-    for c in 0..10 {
+    for c in 0..15 {
         let e = scaled_error(&a[c], &b[c]);
         eprintln!("rk4 f32 state row {c}: {:.1} ulp of the largest", e / ULP32);
         assert!(e < TOL32, "rk4 f32 state row {c}: {e:e} of the largest");
     }
+    assert!(a[10..].iter().flatten().any(|x| *x != 0.0), "the Maxwell lanes' damper states moved");
 }

@@ -24,14 +24,16 @@ pub const TWIN_FILE: (&str, &str) = ("twin.wgsl", include_str!("../../../kernels
 /// `io` rows of `twin_fastsim`: the problem's ten fields (a, b, N, ξ, η, φ, μ, L1, L2, L3)
 /// in rows 0..10, then Fx, Fy, Mz from row [`FASTSIM_OUT`].
 pub const FASTSIM_OUT: usize = 10;
+/// Rows of a state in `io`: q, v and the Maxwell dampers' d, five each.
+pub const STATE_ROWS: usize = 15;
 /// `io` rows of `twin_rhs`: the track sample (z_L, z_R, z'_L, z'_R, y, y') in rows 0..6,
-/// the state (q, v) from row [`RHS_STATE`], its derivative from row [`RHS_OUT`], then the
-/// outputs of [`RhsOut`] (15 rows).
+/// the state (q, v, d) from row [`RHS_STATE`], its derivative from row [`RHS_OUT`], then
+/// the outputs of [`RhsOut`] (15 rows).
 pub const RHS_STATE: usize = 6;
-pub const RHS_OUT: usize = 16;
-/// `io` rows of `twin_rk4`: the state in rows 0..10, the state one step later from row
+pub const RHS_OUT: usize = RHS_STATE + STATE_ROWS;
+/// `io` rows of `twin_rk4`: the state in rows 0..15, the state one step later from row
 /// [`RK4_OUT`], the lane's realisation index (exact in either precision) after it.
-pub const RK4_OUT: usize = 10;
+pub const RK4_OUT: usize = STATE_ROWS;
 
 /// What the right-hand side gives besides the derivative (per wheel, left then right).
 #[derive(Clone, Copy, Debug)]
@@ -50,7 +52,8 @@ pub fn module(precision: Precision, grid: &Grid) -> String {
     let mut s = shaders::prelude(precision, Mapping::Lane, grid, GeometryVariant::Constant);
     s += &format!(
         "const TWIN_FASTSIM_OUT: u32 = {FASTSIM_OUT}u;\nconst TWIN_RHS_STATE: u32 = {RHS_STATE}u;\n\
-         const TWIN_RHS_OUT: u32 = {RHS_OUT}u;\nconst TWIN_RK4_OUT: u32 = {RK4_OUT}u;\n"
+         const TWIN_RHS_OUT: u32 = {RHS_OUT}u;\nconst TWIN_RK4_OUT: u32 = {RK4_OUT}u;\n\
+         const TWIN_STATE_ROWS: u32 = {STATE_ROWS}u;\n"
     );
     let files = KERNEL_FILES.iter().chain([
         &GEOMETRY_FILES[GeometryVariant::Constant as usize],
@@ -156,6 +159,7 @@ fn state_at(io: &[f64], row: usize, pad: usize, i: usize) -> State<f64> {
     for c in 0..5 {
         st.q[c] = io[(row + c) * pad + i];
         st.v[c] = io[(row + 5 + c) * pad + i];
+        st.d[c] = io[(row + 10 + c) * pad + i];
     }
     st
 }
@@ -189,18 +193,19 @@ pub fn rhs(
 ) -> Result<Vec<RhsOut>, GpuError> {
     let n = models.len();
     assert!(n > 0 && tracks.len() == n && states.len() == n, "one model, track sample and state per lane");
-    let io = rows_of(RHS_OUT + 25, n, |r, i| {
+    let io = rows_of(RHS_OUT + STATE_ROWS + 15, n, |r, i| {
         let (t, s) = (&tracks[i], &states[i]);
         match r {
             0..=5 => [t.z[0], t.z[1], t.dz[0], t.dz[1], t.y, t.dy][r],
             r if (RHS_STATE..RHS_STATE + 5).contains(&r) => s.q[r - RHS_STATE],
-            r if (RHS_STATE + 5..RHS_OUT).contains(&r) => s.v[r - RHS_STATE - 5],
+            r if (RHS_STATE + 5..RHS_STATE + 10).contains(&r) => s.v[r - RHS_STATE - 5],
+            r if (RHS_STATE + 10..RHS_OUT).contains(&r) => s.d[r - RHS_STATE - 10],
             _ => 0.0,
         }
     });
     let out = dispatch(ctx, p, grid, "twin_rhs", n, &io, Some(&model_soa(models)), None)?;
     let pad = padded(n);
-    let at = |r: usize, i: usize| out[(RHS_OUT + 10 + r) * pad + i];
+    let at = |r: usize, i: usize| out[(RHS_OUT + STATE_ROWS + r) * pad + i];
     Ok((0..n)
         .map(|i| {
             let cf = |w: usize| CreepForces { fx: at(2 + 3 * w, i), fy: at(3 + 3 * w, i), mz: at(4 + 3 * w, i) };
@@ -221,9 +226,11 @@ pub fn rhs(
 /// device, in the batch's (sorted) lane order, each on its own realisation.
 pub fn rk4_step(ctx: &GpuContext, p: Precision, batch: &Batch) -> Result<Vec<State<f64>>, GpuError> {
     let n = batch.len;
-    let io = rows_of(RK4_OUT + 11, n, |r, i| match r {
+    let io = rows_of(RK4_OUT + STATE_ROWS + 1, n, |r, i| match r {
         0..=9 => batch.initial[r * batch.padded + i],
-        r if r == RK4_OUT + 10 => batch.track[i] as f64,
+        // A run starts its damper states at zero (`RunBuffers` holds only q, v initially).
+        10..=14 => 0.0,
+        r if r == RK4_OUT + STATE_ROWS => batch.track[i] as f64,
         _ => 0.0,
     });
     let model = rows_of(MODEL_FIELDS, n, |k, i| batch.model[k * batch.padded + i]);
