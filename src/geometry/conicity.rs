@@ -103,7 +103,7 @@ impl DeltaR {
         let ok = |i: usize| vals[i].1.is_ok();
         if !ok(centre) {
             let (_, e) = vals.into_iter().nth(centre).expect("centre node");
-            return Err(e.err().expect("failed"));
+            return Err(e.expect_err("failed"));
         }
         let mut hi = centre;
         while hi + 1 < vals.len() && ok(hi + 1) {

@@ -376,7 +376,7 @@ pub fn parse_columns(text: &str, source_name: &str, kind: ProfileKind) -> Result
             let v: f64 = tok.parse().map_err(|_| ProfileError::Field {
                 source_name: name.clone(),
                 line: i + 1,
-                field: if vals.len() % 2 == 0 { "y".into() } else { "z".into() },
+                field: if vals.len().is_multiple_of(2) { "y".into() } else { "z".into() },
                 text: tok.to_string(),
                 allowed: "a number (mm)".into(),
             })?;
@@ -384,7 +384,7 @@ pub fn parse_columns(text: &str, source_name: &str, kind: ProfileKind) -> Result
                 return Err(ProfileError::Field {
                     source_name: name.clone(),
                     line: i + 1,
-                    field: if vals.len() % 2 == 0 { "y".into() } else { "z".into() },
+                    field: if vals.len().is_multiple_of(2) { "y".into() } else { "z".into() },
                     text: tok.to_string(),
                     allowed: "a finite coordinate within ±10 m (given in mm)".into(),
                 });
@@ -392,7 +392,7 @@ pub fn parse_columns(text: &str, source_name: &str, kind: ProfileKind) -> Result
             vals.push((v, i + 1));
         }
     }
-    if vals.len() % 2 != 0 {
+    if !vals.len().is_multiple_of(2) {
         return Err(ProfileError::File {
             source_name: name,
             message: format!("{} numbers: a plain profile holds pairs `y z` (mm)", vals.len()),

@@ -954,10 +954,10 @@ fn reads_of_devices_and_huge_files_stop_at_their_caps() {
 fn a_closed_pipe_ends_map_and_merge_quietly() {
     let d = tmpdir("study-pipes");
     let shard = d.join("all.csv");
-    let map = format!("map --cy 0,1e3,1e4,1e5 --speed 20,30,40,50,60 --irregularity ideal --length 5 --run-in 0");
+    let map = "map --cy 0,1e3,1e4,1e5 --speed 20,30,40,50,60 --irregularity ideal --length 5 --run-in 0";
     let o = Command::new(bin()).args(map.split(' ')).args(["--output", s(&shard)]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    for cmd in [map.clone(), format!("merge {}", s(&shard))] {
+    for cmd in [map.to_string(), format!("merge {}", s(&shard))] {
         let (rc, e) = into_closed_pipe(&d, &cmd, "head -c 1 >/dev/null");
         assert_eq!(rc, "0", "{cmd}: {e}");
         assert!(!e.contains("Broken pipe") && !e.contains("panicked"), "{cmd}: {e}");

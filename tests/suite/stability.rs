@@ -22,7 +22,6 @@ use bogieopt::study::stability::{stability, StabilitySpec};
 /// Routh–Hurwitz's boundary a3 a2 a1 = a4 a1² + a3² a0 gives b² in closed form, and the
 /// frequency there ω² = a1/a3 = Q/P. For f11 = f22 → ∞ it is Wickens' classical
 /// V² = (r0 / (λ l)) (kψ + ky l²) / (m + I/l²).
-#[allow(clippy::too_many_arguments)]
 ///
 /// `roll` = ε multiplies the lateral creep damping 2 f22 ẏ/V by (1 + ε) (and nothing else):
 /// 0 for Wickens' equations; λ r0/a0 for a wheelset that rolls with its cones (below).
