@@ -229,16 +229,18 @@ pub fn check_writable(path: &Path, flag: &str) -> anyhow::Result<Destination> {
     Ok(d)
 }
 
+/// Whether a new file can be created in the folder `dir` (one is created and removed).
+fn takes_new_entry(dir: &Path) -> std::io::Result<()> {
+    tempfile::Builder::new().prefix(TEMP_PREFIX).suffix(TEMP_SUFFIX).tempfile_in(dir).map(drop)
+}
+
 /// Checks, before any work, that the folder `dir` named by `flag` (`--plots`) exists and
 /// can be written, or can be created (its nearest existing ancestor is a folder).
 pub fn check_folder(dir: &Path, flag: &str) -> anyhow::Result<()> {
     match std::fs::metadata(dir) {
-        Ok(m) if m.is_dir() => tempfile::Builder::new()
-            .prefix(TEMP_PREFIX)
-            .suffix(TEMP_SUFFIX)
-            .tempfile_in(dir)
-            .map(drop)
-            .map_err(|e| usage(format!("{flag}: cannot write into {}: {e}", dir.display()))),
+        Ok(m) if m.is_dir() => {
+            takes_new_entry(dir).map_err(|e| usage(format!("{flag}: cannot write into {}: {e}", dir.display())))
+        }
         Ok(_) => Err(usage(format!("{flag}: {} is not a folder", dir.display()))),
         Err(_) => {
             let mut up = dir.parent();
@@ -247,19 +249,9 @@ pub fn check_folder(dir: &Path, flag: &str) -> anyhow::Result<()> {
                 match std::fs::metadata(p) {
                     // The folder will be created in `p`: it must take a new entry.
                     Ok(m) if m.is_dir() => {
-                        return tempfile::Builder::new()
-                            .prefix(TEMP_PREFIX)
-                            .suffix(TEMP_SUFFIX)
-                            .tempfile_in(p)
-                            .map(drop)
-                            .map_err(|e| {
-                                usage(format!(
-                                    "{flag}: cannot create {} in {}: {}",
-                                    dir.display(),
-                                    p.display(),
-                                    plain(&e)
-                                ))
-                            })
+                        return takes_new_entry(p).map_err(|e| {
+                            usage(format!("{flag}: cannot create {} in {}: {}", dir.display(), p.display(), plain(&e)))
+                        })
                     }
                     Ok(_) => return Err(usage(format!("{flag}: {}: {} is not a folder", dir.display(), p.display()))),
                     Err(_) => up = p.parent(),

@@ -137,7 +137,8 @@ pub fn run(a: MapArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.compare_output {
         let c = crate::io::check_writable(p, "--compare-output")?;
         if let Some(o) = &a.output {
-            if crate::io::same_destination(&crate::io::check_writable(o, "--output")?, &c) {
+            let out = crate::io::destination(o).map_err(|e| usage(format!("--output: {e:#}")))?;
+            if crate::io::same_destination(&out, &c) {
                 return Err(usage(format!(
                     "--compare-output {} is the file of --output: give the comparison table a file of its own",
                     p.display()

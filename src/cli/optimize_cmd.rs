@@ -11,6 +11,7 @@ use crate::design::problem::ObjectiveSet;
 use crate::design::procedure::{
     self, Algorithm, Checkpoint, OptimizeSettings, ScenarioResult, SpeedMode, PAPER_TABLE_4, ROUTE_ENTRY,
 };
+use crate::design::seeds::fmt_opt;
 use crate::io::write_atomic;
 use clap::Args;
 use serde_json::json;
@@ -418,10 +419,6 @@ fn settings(a: &OptimizeArgs) -> anyhow::Result<OptimizeSettings> {
         stability_margin: (a.stability_margin != 0.0).then_some(a.stability_margin),
         stability_threshold: a.stability_threshold,
     })
-}
-
-fn fmt_opt(v: Option<f64>, prec: usize) -> String {
-    v.filter(|x| x.is_finite()).map(|x| format!("{x:.prec$}")).unwrap_or_else(|| "–".into())
 }
 
 /// Our Table 4 beside the paper's.

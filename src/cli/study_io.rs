@@ -319,7 +319,7 @@ pub fn compare_chart(
     compared: [f64; 3],
 ) -> anyhow::Result<()> {
     use crate::report::study_plots as sp;
-    let d: Vec<f64> = a.iter().zip(b).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| x - y).collect();
+    let d = study::stats::differences(a, b);
     let panel = sp::HistPanel {
         values: &d,
         title: format!("paired Γw differences, {} pairs; compared lower on {}", p.n, p.b_lower),

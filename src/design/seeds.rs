@@ -7,6 +7,7 @@
 //! (`speeds`) and mixes the speed search's steps into it.
 
 use super::procedure::ScenarioResult;
+use crate::study::stats::distribution;
 use serde::Serialize;
 
 /// One seed's outcome for one scenario.
@@ -44,13 +45,8 @@ impl Spread {
         if x.is_empty() {
             return None;
         }
-        let n = x.len() as u64;
-        let mean = x.iter().sum::<f64>() / n as f64;
-        let std = if n > 1 {
-            (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64).sqrt()
-        } else {
-            f64::NAN
-        };
+        let d = distribution(&x);
+        let (n, mean, std) = (d.n, d.mean, d.std);
         let min = x.iter().copied().fold(f64::INFINITY, f64::min);
         let max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         Some(Spread { n, mean, std, min, max, std_percent_of_mean: 100.0 * std / mean.abs() })
@@ -127,7 +123,8 @@ pub fn spread(seeds: &[u64], runs: &[(Vec<ScenarioResult>, Option<f64>)], route_
         .collect()
 }
 
-fn f(v: Option<f64>, prec: usize) -> String {
+/// A table cell: `v` to `prec` decimals, `–` where there is none (or it is not finite).
+pub fn fmt_opt(v: Option<f64>, prec: usize) -> String {
     v.filter(|x| x.is_finite()).map(|x| format!("{x:.prec$}")).unwrap_or_else(|| "–".into())
 }
 
@@ -146,10 +143,10 @@ pub fn markdown(spreads: &[ScenarioSpread]) -> String {
                 "| {} | {} | {} | {} | {} | {} |\n",
                 sp.scenario,
                 o.seed,
-                f(o.v_max, 1),
+                fmt_opt(o.v_max, 1),
                 d,
-                f(o.wear, 4),
-                f(o.wear_gain_percent, 2)
+                fmt_opt(o.wear, 4),
+                fmt_opt(o.wear_gain_percent, 2)
             ));
         }
     }
@@ -160,10 +157,10 @@ pub fn markdown(spreads: &[ScenarioSpread]) -> String {
             x.map(|x| {
                 format!(
                     "{} ± {} ({} – {})",
-                    f(Some(x.mean), prec),
-                    f(Some(x.std), prec),
-                    f(Some(x.min), prec),
-                    f(Some(x.max), prec)
+                    fmt_opt(Some(x.mean), prec),
+                    fmt_opt(Some(x.std), prec),
+                    fmt_opt(Some(x.min), prec),
+                    fmt_opt(Some(x.max), prec)
                 )
             })
             .unwrap_or_else(|| "–".into())
@@ -177,7 +174,7 @@ pub fn markdown(spreads: &[ScenarioSpread]) -> String {
             sp.seeds.len(),
             if speeds.is_empty() { "–".into() } else { speeds.join(", ") },
             w(&sp.wear, 4),
-            f(sp.wear.map(|x| x.std_percent_of_mean), 2),
+            fmt_opt(sp.wear.map(|x| x.std_percent_of_mean), 2),
             w(&sp.wear_gain_percent, 2),
             d(0),
             d(1),
@@ -186,10 +183,10 @@ pub fn markdown(spreads: &[ScenarioSpread]) -> String {
         if let Some(g) = sp.switching_gain_percent {
             s.push_str(&format!(
                 "\nRoute: switching gain over the passive route design {} ± {} % (min {} %, max {} %) over {} seeds.\n",
-                f(Some(g.mean), 3),
-                f(Some(g.std), 3),
-                f(Some(g.min), 3),
-                f(Some(g.max), 3),
+                fmt_opt(Some(g.mean), 3),
+                fmt_opt(Some(g.std), 3),
+                fmt_opt(Some(g.min), 3),
+                fmt_opt(Some(g.max), 3),
                 g.n
             ));
         }

@@ -113,10 +113,16 @@ pub struct Paired {
     pub p_two_sided: f64,
 }
 
+/// The differences a_k − b_k of the pairs where both ran (finite), in order: what
+/// [`paired`] summarises.
+pub fn differences(a: &[f64], b: &[f64]) -> Vec<f64> {
+    assert_eq!(a.len(), b.len(), "paired values come in pairs");
+    a.iter().zip(b).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| x - y).collect()
+}
+
 /// The paired comparison of `a` against `b` (equal lengths, realisation by realisation).
 pub fn paired(a: &[f64], b: &[f64]) -> Paired {
-    assert_eq!(a.len(), b.len(), "paired values come in pairs");
-    let d: Vec<f64> = a.iter().zip(b).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| x - y).collect();
+    let d = differences(a, b);
     let n = d.len();
     let nf = n as f64;
     let mean = if n > 0 { sum(&d) / nf } else { f64::NAN };

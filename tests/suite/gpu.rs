@@ -143,25 +143,32 @@ fn gpu_f64_matches_the_scalar_reference_within_1e9() {
     assert_close("gpu f64 vs scalar f64", &reference, &got, 1e-9, 0.0);
 }
 
+/// `cands` on the GPU against their `reference`: f32 (on `ev`, the f32 evaluator the
+/// caller opened, or skipped without) within 1e-3, Γs also within 1 N, and f64 within
+/// 1e-9 where the adapter has it.
+fn assert_gpu_matches(mut ev: Evaluator, what: &str, cands: &[Candidate], reference: &[Outcome]) {
+    let got = ev.evaluate(cands, None).unwrap();
+    assert_close(&format!("gpu f32 {what} vs scalar f64"), reference, &got, 1e-3, 1.0);
+    drop(ev);
+    if has_f64() {
+        let mut ev = gpu_evaluator(Precision::F64).unwrap();
+        let got = ev.evaluate(cands, None).unwrap();
+        assert_close(&format!("gpu f64 {what} vs scalar f64"), reference, &got, 1e-9, 0.0);
+    }
+}
+
 /// The profile geometry on the GPU: f32 within 1e-3 of the f64 reference, f64 (where the
 /// adapter has it) within 1e-9, as for the constant geometries.
 #[test]
 fn gpu_profile_geometry_matches_the_reference() {
-    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let Some(ev) = gpu_evaluator(Precision::F32) else { return };
     // The three lanes that start on the flange are there from t = 0 (no run-in).
     let cands = shortened(profile_batch(), 10.0, 20.0);
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
     assert!(reference.iter().any(|o| o.flange_contact_fraction > 0.0), "some lane reaches the flange");
     // Its FASTSIM work is the flange's part of Γw, which the GPU reported as 0 before.
     assert!(reference.iter().any(|o| o.wear_flange > 0.0), "some lane's flange does creep work");
-    let got = ev.evaluate(&cands, None).unwrap();
-    assert_close("gpu f32 profile vs scalar f64", &reference, &got, 1e-3, 1.0);
-    drop(ev);
-    if has_f64() {
-        let mut ev = gpu_evaluator(Precision::F64).unwrap();
-        let got = ev.evaluate(&cands, None).unwrap();
-        assert_close("gpu f64 profile vs scalar f64", &reference, &got, 1e-9, 0.0);
-    }
+    assert_gpu_matches(ev, "profile", &cands, &reference);
 }
 
 /// Flange friction (issue 19: `flange.mu` > 0 in the paper and conicity geometries) on the
@@ -169,7 +176,7 @@ fn gpu_profile_geometry_matches_the_reference() {
 /// part (`wear_flange`) included; the mixed batch's flanging lanes rub.
 #[test]
 fn gpu_flange_friction_matches_the_reference() {
-    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let Some(ev) = gpu_evaluator(Precision::F32) else { return };
     let cands: Vec<Candidate> = mixed_batch()
         .into_iter()
         .map(|mut c| {
@@ -185,14 +192,7 @@ fn gpu_flange_friction_matches_the_reference() {
         reference.iter().zip(&frictionless).any(|(a, b)| a.status.is_ok() && a.wear != b.wear),
         "friction changes Γw"
     );
-    let got = ev.evaluate(&cands, None).unwrap();
-    assert_close("gpu f32 flange friction vs scalar f64", &reference, &got, 1e-3, 1.0);
-    drop(ev);
-    if has_f64() {
-        let mut ev = gpu_evaluator(Precision::F64).unwrap();
-        let got = ev.evaluate(&cands, None).unwrap();
-        assert_close("gpu f64 flange friction vs scalar f64", &reference, &got, 1e-9, 0.0);
-    }
+    assert_gpu_matches(ev, "flange friction", &cands, &reference);
 }
 
 /// Dampers with series stiffness (Maxwell elements, issue 19) on the GPU: the mixed batch
@@ -202,7 +202,7 @@ fn gpu_flange_friction_matches_the_reference() {
 /// bushes change Γw.
 #[test]
 fn gpu_maxwell_dampers_match_the_reference() {
-    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let Some(ev) = gpu_evaluator(Precision::F32) else { return };
     let cands: Vec<Candidate> = mixed_batch()
         .into_iter()
         .enumerate()
@@ -221,21 +221,14 @@ fn gpu_maxwell_dampers_match_the_reference() {
     let rigid = evaluate(&mixed_batch(), Backend::Scalar, Some(2), None).unwrap();
     let changed = reference.iter().zip(&rigid).filter(|(a, b)| a.status.is_ok() && a.wear != b.wear).count();
     assert!(changed >= 8, "the bushes change Γw: {changed} lanes");
-    let got = ev.evaluate(&cands, None).unwrap();
-    assert_close("gpu f32 Maxwell vs scalar f64", &reference, &got, 1e-3, 1.0);
-    drop(ev);
-    if has_f64() {
-        let mut ev = gpu_evaluator(Precision::F64).unwrap();
-        let got = ev.evaluate(&cands, None).unwrap();
-        assert_close("gpu f64 Maxwell vs scalar f64", &reference, &got, 1e-9, 0.0);
-    }
+    assert_gpu_matches(ev, "Maxwell", &cands, &reference);
 }
 
 /// A speed ramp (the critical-speed runs) on the GPU: the same lanes as the mixed batch,
 /// each slowing at 1.5 m/s² after 10 m, within the tolerances of constant-speed lanes.
 #[test]
 fn gpu_speed_ramp_matches_the_reference() {
-    let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
+    let Some(ev) = gpu_evaluator(Precision::F32) else { return };
     let mut cands = mixed_batch();
     cands.remove(4);
     for c in &mut cands {
@@ -246,14 +239,7 @@ fn gpu_speed_ramp_matches_the_reference() {
     let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
     let constant = evaluate(&mixed_batch(), Backend::Scalar, Some(2), None).unwrap();
     assert!(reference[0].wear != constant[0].wear, "the ramp changes the run");
-    let got = ev.evaluate(&cands, None).unwrap();
-    assert_close("gpu f32 ramp vs scalar f64", &reference, &got, 1e-3, 1.0);
-    drop(ev);
-    if has_f64() {
-        let mut ev = gpu_evaluator(Precision::F64).unwrap();
-        let got = ev.evaluate(&cands, None).unwrap();
-        assert_close("gpu f64 ramp vs scalar f64", &reference, &got, 1e-9, 0.0);
-    }
+    assert_gpu_matches(ev, "ramp", &cands, &reference);
 }
 
 #[test]
