@@ -1,6 +1,7 @@
 //! GPU backend benchmarks: candidate-steps/s of the f32 (and, where offered, f64) step
 //! kernel against batch size 64 … 65 536, for both candidate-to-invocation mappings, beside the CPU SIMD f64 backend on the same
-//! candidates in the same run; and the upload, dispatch and readback overheads on their own.
+//! candidates in the same run; the bogie against the wheelset model on the same candidates
+//! (issue 19, group `gpu_model`); and the upload, dispatch and readback overheads on their own.
 //!
 //! Runs unchanged on a real GPU (`BOGIEOPT_ADAPTER=NAME|INDEX` picks one). Without an
 //! adapter it prints why and measures nothing. `BOGIEOPT_BENCH_QUICK=1` (CI, lavapipe)
@@ -15,7 +16,7 @@ use std::time::Duration;
 
 #[path = "common/mod.rs"]
 mod common;
-use common::candidates;
+use common::{candidates, candidates_of};
 
 fn quick() -> bool {
     std::env::var("BOGIEOPT_BENCH_QUICK").is_ok()
@@ -72,6 +73,35 @@ fn bench_gpu(c: &mut Criterion) {
         }
     }
     g.finish();
+
+    // The bogie against the wheelset model (issue 19): the same candidates, a candidate-step
+    // of the bogie being one step of both wheelsets and the frame; the CPU SIMD f64
+    // figure of each beside it.
+    let mut mg = c.benchmark_group("gpu_model");
+    mg.sample_size(10);
+    if quick() {
+        mg.measurement_time(Duration::from_secs(1)).warm_up_time(Duration::from_millis(200));
+    }
+    let model_sizes: &[usize] = if quick() { &[64] } else { &[1024, 16384] };
+    for &n in model_sizes {
+        for model in [bogieopt::params::Model::Wheelset, bogieopt::params::Model::Bogie] {
+            let name = format!("{model:?}").to_lowercase();
+            let cands = candidates_of(n, bogieopt::params::Geometry::Paper, model);
+            let batch = build_batch(&cands, Mapping::Lane.lanes_per_group(), &mut cache).unwrap();
+            mg.throughput(Throughput::Elements(batch.total_steps()));
+            for &p in &precisions {
+                mg.bench_with_input(BenchmarkId::new(format!("{name}-gpu-{}", p.name()), n), &batch, |bch, b| {
+                    bch.iter(|| r.run(b, p, None).unwrap())
+                });
+            }
+            if n <= 4096 {
+                mg.bench_with_input(BenchmarkId::new(format!("{name}-cpu-simd-f64"), n), &cands, |bch, c| {
+                    bch.iter(|| cpu.evaluate(c, None).unwrap())
+                });
+            }
+        }
+    }
+    mg.finish();
 
     // Overheads on their own, from the runner's own timers (iter_custom sums one phase).
     let mut o = c.benchmark_group("gpu_overhead");

@@ -104,8 +104,15 @@ fn flange_friction(m: ModelLanes, push: real, xi: real, zeta: real) -> FlangeFri
     return FlangeFriction(fx, fz, abs(fx * xi + fz * zeta));
 }
 
-// `lid`: the invocation's index in its workgroup, for the strip-parallel mapping.
-fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
+// `contact_sums` of src/dynamics/rhs.rs: the wheel–rail forces on one wheelset at `st`
+// (its own track frame), [Fx, Fy, Fz, Mx, Mz], and the outputs with ΣY set. `lid`: the
+// invocation's index in its workgroup, for the strip-parallel mapping.
+struct Contact {
+    sums: array<real, 5>,
+    out: Outputs,
+}
+
+fn contact_sums(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Contact {
     let r = m.raw;
     var tr = tr_in;
     let x = st.q[0];
@@ -220,26 +227,73 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
     }
     // ΣY before the suspension terms: creep, normal and flange parts, as a force on the track.
     out.sum_y = -fy_sum;
-    // `ground_suspension` / `damper_sums` of src/dynamics/rhs.rs: a rigid damper's sum is
-    // C g, a Maxwell damper's its state D, with Ḋ = r (C g − D).
-    let g = array<real, 5>(vx, vy, vz, vphi, vpsi);
-    let coeff = array<real, 5>(r.cx2, r.cy2, r.cz2, r.cz2, r.cx2);
-    let rate = array<real, 5>(r.maxwell_rate_x, r.maxwell_rate_y, r.maxwell_rate_z, r.maxwell_rate_z, r.maxwell_rate_x);
+    return Contact(array<real, 5>(fx_sum, fy_sum, fz_sum, mx_sum, mz_sum), out);
+}
+
+// `damper_sums` of src/dynamics/rhs.rs: the primary dampers' sums for the relative rates
+// `g` = [ẋ, ẏ, ż, φ̇, ψ̇] across them (the moments' b_s² applied by the caller) and the
+// rates of the Maxwell states `sd`: a rigid damper's sum is C g, a Maxwell damper's its
+// state D, with Ḋ = r (C g − D).
+struct Dampers {
+    c: array<real, 5>,
+    dd: array<real, 5>,
+}
+
+fn damper_sums(m: ModelLanes, sd_in: array<real, 5>, g_in: array<real, 5>) -> Dampers {
+    let r = m.raw;
+    let zero = real(0.0);
+    var sd = sd_in;
+    var g = g_in;
+    var coeff = array<real, 5>(r.cx2, r.cy2, r.cz2, r.cz2, r.cx2);
+    var rate = array<real, 5>(r.maxwell_rate_x, r.maxwell_rate_y, r.maxwell_rate_z, r.maxwell_rate_z, r.maxwell_rate_x);
     var c: array<real, 5>;
     var dd: array<real, 5>;
-    var sd = st.d;
     for (var k = 0u; k < 5u; k++) {
         let rigid = coeff[k] * g[k];
         let series = rate[k] > zero;
         c[k] = select(rigid, sd[k], series);
         dd[k] = select(zero, rate[k] * (rigid - sd[k]), series);
     }
-    fx_sum -= r.kx2 * x + c[0];
-    fy_sum -= r.ky2 * y + c[1];
-    fz_sum -= r.kz2 * z + c[2];
-    mx_sum -= r.arm2 * (r.kz2 * phi + c[3]);
-    mz_sum -= r.arm2 * (r.kx2 * psi + c[4]);
+    return Dampers(c, dd);
+}
 
+// `ground_suspension` of src/dynamics/rhs.rs: the wheelset model's primary suspension to
+// the frame held on the track, added to `sums`; returns the Maxwell states' rates.
+fn ground_suspension(m: ModelLanes, st: State, sums: ptr<function, array<real, 5>>) -> array<real, 5> {
+    let r = m.raw;
+    let x = st.q[0];
+    let y = st.q[1];
+    let z = st.q[2];
+    let psi = st.q[3];
+    let phi = st.q[4];
+    let dm = damper_sums(m, st.d, array<real, 5>(st.v[0], st.v[1], st.v[2], st.v[4], st.v[3]));
+    var c = dm.c;
+    (*sums)[0] -= r.kx2 * x + c[0];
+    (*sums)[1] -= r.ky2 * y + c[1];
+    (*sums)[2] -= r.kz2 * z + c[2];
+    (*sums)[3] -= r.arm2 * (r.kz2 * phi + c[3]);
+    (*sums)[4] -= r.arm2 * (r.kx2 * psi + c[4]);
+    return dm.dd;
+}
+
+// `wheelset_motion` of src/dynamics/rhs.rs: the wheelset's time derivative in its track
+// frame under the total forces `sums` (contact and suspension; the load W and gravity
+// added here), its translational accelerations into `out.accel`; the Maxwell states'
+// rates are the caller's (zero here).
+fn wheelset_motion(m: ModelLanes, st: State, sums: array<real, 5>, out: ptr<function, Outputs>) -> State {
+    let r = m.raw;
+    let y = st.q[1];
+    let vy = st.v[1];
+    let vpsi = st.v[3];
+    let vphi = st.v[4];
+    let fx_sum = sums[0];
+    let fy_sum = sums[1];
+    let fz_sum = sums[2];
+    let mx_sum = sums[3];
+    let mz_sum = sums[4];
+    let v = r.speed;
+    let kappa = r.curvature;
+    let yaw_rate_track = kappa * v * r.cos_cant;
     let one = real(1.0);
     let ky = one - kappa * y;
     let ax = (fx_sum * m.inv_mass + real(2.0) * kappa * v * vy) / ky;
@@ -247,10 +301,21 @@ fn rhs(m: ModelLanes, tr_in: TrackSample, st: State, lid: u32) -> Derivative {
     let az = (fz_sum - r.load) * m.inv_mass - r.gravity * r.cos_cant - kappa * v * v * r.sin_cant;
     let aphi = (mx_sum + r.iyy_omega * (vpsi + yaw_rate_track)) * m.inv_ixx;
     let apsi = (mz_sum - r.iyy_omega * vphi) * m.inv_izz;
-    out.accel = array<real, 3>(ax, ay, az);
+    (*out).accel = array<real, 3>(ax, ay, az);
     var d: State;
     d.q = st.v;
     d.v = array<real, 5>(ax, ay, az, apsi, aphi);
+    return d;
+}
+
+// `rhs` of src/dynamics/rhs.rs: the wheelset model's right-hand side alone (the twin
+// tests' entry; the step loop goes through `vehicle_rhs`, kernels/rk4.wgsl).
+fn rhs(m: ModelLanes, tr: TrackSample, st: State, lid: u32) -> Derivative {
+    let c = contact_sums(m, tr, st, lid);
+    var sums = c.sums;
+    var out = c.out;
+    let dd = ground_suspension(m, st, &sums);
+    var d = wheelset_motion(m, st, sums, &out);
     d.d = dd;
     return Derivative(d, out);
 }

@@ -8,18 +8,83 @@
 //   nodes                     Hermite tables, (value, slope) per node, real
 //   lanes[L_* * padded + i]   n0, n1, n_end (steps) and the realisation index, u32
 //   tables                    (offset, len) per track table, u32
-//   state[S_* * padded + i]   q, v, accumulators, fail value, Kahan terms, ΣY block, real
+//   state[S_* * padded + i]   q, v, accumulators, fail value, Kahan terms, ΣY block; the
+//                             bogie's trailing wheelset, frame and per-body sums, real
 //   status[T_* * padded + i]  fail code (`layout::FailCode`: 0 ok, 1..=5 non-finite
-//                             x/y/z/ψ/φ, 6/7 derailed left/right, 8/9 Nadal left/right)
-//                             and fail step, u32
-//   record[j * padded + i]    ΣY block sums (not yet divided by record_every) of the
-//                             dispatch's record blocks j = 0 .. n_count / record_every
+//                             x/y/z/ψ/φ, 6/7 derailed left/right, 8/9 Nadal left/right,
+//                             plus BODY_CODE × the body: 0 the leading wheelset, 1 the
+//                             trailing one, 2 the frame) and fail step, u32
+//   record[(WHEELSETS j + w) * padded + i]
+//                             ΣY block sums (not yet divided by record_every) of wheelset
+//                             w in the dispatch's record blocks j = 0 .. n_count / record_every
 
 // The uniform block and the read-only bindings 0–3 and 5 are in bindings.wgsl.
 @group(0) @binding(4) var<storage, read> lanes: array<u32>;
 @group(0) @binding(6) var<storage, read_write> state: array<real>;
 @group(0) @binding(7) var<storage, read_write> status: array<u32>;
 @group(0) @binding(8) var<storage, read_write> record: array<real>;
+
+// The state rows of wheelset j's positions, rates, Maxwell states, Y/Q filters and ΣY block
+// (`WHEELSET_Q` … of src/sim/run.rs).
+fn row_q(j: u32) -> u32 {
+    return select(S_Q_TRAIL, S_Q, j == 0u);
+}
+fn row_v(j: u32) -> u32 {
+    return select(S_V_TRAIL, S_V, j == 0u);
+}
+fn row_damper(j: u32) -> u32 {
+    return select(S_DAMPER_TRAIL, S_DAMPER, j == 0u);
+}
+fn row_yq_f(j: u32) -> u32 {
+    return select(S_YQ_F_TRAIL, S_YQ_F, j == 0u);
+}
+fn row_sy(j: u32) -> u32 {
+    return select(S_SY_BLOCK_TRAIL, S_SY_BLOCK, j == 0u);
+}
+
+// `frame_box_accel_sq` of src/sim/run.rs: the bogie's Γc integrand, the mean over the four
+// axle boxes of the frame's squared lateral and vertical acceleration there.
+fn frame_box_accel_sq(m: ModelLanes, b: BogieLanes, d: Vehicle) -> real {
+    var f = d.frame_v;
+    var s = real(0.0);
+    for (var j = 0u; j < 2u; j++) {
+        let aj = wheelset_side(j) * b.a;
+        let ay = f[0] + aj * f[4];
+        let az = f[1] - aj * f[3];
+        s += ay * ay + az * az;
+    }
+    return real(0.5) * s + m.raw.arm2 * f[2] * f[2];
+}
+
+// The first non-finite coordinate of the bodies the model has (`failure_code`'s last
+// part): FAIL_NONFINITE_X + the coordinate + BODY_CODE × the body, FAIL_NONFINITE_X where
+// only a damper state is, FAIL_OK where all are finite.
+fn vehicle_non_finite(st: Vehicle) -> u32 {
+    var s = st;
+    for (var j = 0u; j < WHEELSETS; j++) {
+        for (var i = 0u; i < 5u; i++) {
+            if !is_finite(s.w[j].q[i]) || !is_finite(s.w[j].v[i]) {
+                return FAIL_NONFINITE_X + i + BODY_CODE * j;
+            }
+        }
+    }
+    if VEHICLE_BOGIE {
+        for (var i = 0u; i < 5u; i++) {
+            if !is_finite(s.frame_q[i]) || !is_finite(s.frame_v[i]) {
+                return FAIL_NONFINITE_X + i + BODY_CODE * 2u;
+            }
+        }
+    }
+    // A damper state alone non-finite: the CPU's code for it is the first coordinate's.
+    for (var j = 0u; j < WHEELSETS; j++) {
+        for (var i = 0u; i < 5u; i++) {
+            if !is_finite(s.w[j].d[i]) {
+                return FAIL_NONFINITE_X;
+            }
+        }
+    }
+    return FAIL_OK;
+}
 
 // Every invocation of a workgroup reaches the same barriers (kernels/creep_strips.wgsl):
 // no early return, the step always runs and only its results are masked, as the CPU
@@ -30,6 +95,7 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     let pad = params.padded;
     let writer = is_writer(lid);
     let m = from_raw(model_raw(i, pad));
+    let b = bogie_lanes(m);
     let dt = consts[C_DT];
     let sixth = consts[C_SIXTH];
     let n0 = lanes[L_N0 * pad + i];
@@ -38,12 +104,20 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     let realisation = lanes[L_TRACK * pad + i];
     let speed = m.raw.speed;
     let every = params.record_every;
+    let zero = real(0.0);
 
-    var st: State;
-    for (var c = 0u; c < 5u; c++) {
-        st.q[c] = state[(S_Q + c) * pad + i];
-        st.v[c] = state[(S_V + c) * pad + i];
-        st.d[c] = state[(S_DAMPER + c) * pad + i];
+    var st: Vehicle;
+    var yq_f: array<array<real, 2>, 2>;
+    var sy_block = array<real, 2>(zero, zero);
+    for (var j = 0u; j < WHEELSETS; j++) {
+        for (var c = 0u; c < 5u; c++) {
+            st.w[j].q[c] = state[(row_q(j) + c) * pad + i];
+            st.w[j].v[c] = state[(row_v(j) + c) * pad + i];
+            st.w[j].d[c] = state[(row_damper(j) + c) * pad + i];
+        }
+        yq_f[j][0] = state[row_yq_f(j) * pad + i];
+        yq_f[j][1] = state[(row_yq_f(j) + 1u) * pad + i];
+        sy_block[j] = state[row_sy(j) * pad + i];
     }
     var acc = Accumulators(
         state[S_WEAR_SQ * pad + i],
@@ -56,65 +130,129 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
         state[S_FLANGE_WEAR_SQ * pad + i],
         state[S_FLANGE_WEAR_C * pad + i],
     );
-    var sy_block = state[S_SY_BLOCK * pad + i];
+    // The bogie's own sums: the trailing wheelset's wear and flange wear (Kahan), and per
+    // body (leading, trailing wheelset, frame) [Σy, c, Σψ, c, max |y|, max |ψ|].
+    var wear_trail = Kahan(zero, zero);
+    var flange_wear_trail = Kahan(zero, zero);
+    var bodies: array<real, 18>;
+    if VEHICLE_BOGIE {
+        for (var c = 0u; c < 5u; c++) {
+            st.frame_q[c] = state[(S_FRAME_Q + c) * pad + i];
+            st.frame_v[c] = state[(S_FRAME_V + c) * pad + i];
+        }
+        wear_trail = Kahan(state[S_WEAR_SQ_TRAIL * pad + i], state[S_WEAR_C_TRAIL * pad + i]);
+        flange_wear_trail = Kahan(state[S_FLANGE_WEAR_SQ_TRAIL * pad + i], state[S_FLANGE_WEAR_C_TRAIL * pad + i]);
+        for (var k = 0u; k < 18u; k++) {
+            bodies[k] = state[(S_BODY + k) * pad + i];
+        }
+    }
     var max_yq = state[S_MAX_YQ * pad + i];
-    var yq_f = array<real, 2>(state[S_YQ_F * pad + i], state[(S_YQ_F + 1u) * pad + i]);
     var fail_value = state[S_FAIL_VALUE * pad + i];
     var fail_code = status[T_FAIL_CODE * pad + i];
     var fail_step = status[T_FAIL_STEP * pad + i];
 
-    for (var j = 0u; j < params.n_count; j++) {
-        let n = params.n_start + j;
+    for (var jn = 0u; jn < params.n_count; jn++) {
+        let n = params.n_start + jn;
         let running = (n < n_end) & (fail_code == FAIL_OK);
         let t = real(n) * dt;
         let ms = model_at_time(m, t);
-        let stepped = rk4_step(ms, st, dt, sixth, realisation, speed, t, lid);
+        let stepped = rk4_step(ms, b, st, dt, sixth, realisation, speed, t, lid);
         if running {
             let in_window = (n >= n0) & (n < n1);
-            acc = accumulators_add(acc, in_window, stepped.out, st.q[1]);
-            sy_block += stepped.out.sum_y;
+            var outs = stepped.out;
+            let lead = st.w[0];
+            if VEHICLE_BOGIE {
+                let touching = flange_touching(outs[0]) | flange_touching(outs[1]);
+                let f = lmax(flange_force_max(outs[0]), flange_force_max(outs[1]));
+                let a2 = frame_box_accel_sq(ms, b, stepped.k1);
+                acc = accumulators_add_terms(acc, in_window, wear_sq(outs[0]), a2, touching, f, flange_wear_sq(outs[0]), lead.q[1]);
+                wear_trail = kahan_add(wear_trail.s, wear_trail.c, select(zero, wear_sq(outs[1]), in_window));
+                flange_wear_trail = kahan_add(flange_wear_trail.s, flange_wear_trail.c, select(zero, flange_wear_sq(outs[1]), in_window));
+                let trail = st.w[1];
+                var pose = array<real, 6>(lead.q[1], lead.q[3], trail.q[1], trail.q[3], st.frame_q[0], st.frame_q[4]);
+                for (var k = 0u; k < 3u; k++) {
+                    let y = pose[2u * k];
+                    let yaw = pose[2u * k + 1u];
+                    let ky = kahan_add(bodies[6u * k], bodies[6u * k + 1u], select(zero, y, in_window));
+                    bodies[6u * k] = ky.s;
+                    bodies[6u * k + 1u] = ky.c;
+                    let kp = kahan_add(bodies[6u * k + 2u], bodies[6u * k + 3u], select(zero, yaw, in_window));
+                    bodies[6u * k + 2u] = kp.s;
+                    bodies[6u * k + 3u] = kp.c;
+                    bodies[6u * k + 4u] = select(bodies[6u * k + 4u], lmax(bodies[6u * k + 4u], abs(y)), in_window);
+                    bodies[6u * k + 5u] = select(bodies[6u * k + 5u], lmax(bodies[6u * k + 5u], abs(yaw)), in_window);
+                }
+            } else {
+                acc = accumulators_add(acc, in_window, outs[0], lead.q[1]);
+            }
             // Y/Q through a first-order low-pass of time constant YQ_FILTER_LENGTH / V.
             let alpha = lmin(dt / YQ_FILTER_LENGTH * ms.raw.speed, real(1.0));
-            for (var w = 0u; w < 2u; w++) {
-                yq_f[w] = yq_f[w] + alpha * (stepped.out.yq[w] - yq_f[w]);
+            let limit = m.raw.derail_overlap;
+            // Failure (`failure_code` of src/sim/run.rs): the flange overlap beyond the
+            // derailment limit on any wheel (left first, leading wheelset first), then Y/Q
+            // beyond Nadal's limit in the window, then a non-finite state. A failed lane
+            // keeps its last finite state.
+            var code = FAIL_OK;
+            var value = zero;
+            for (var j = 0u; j < WHEELSETS; j++) {
+                sy_block[j] += outs[j].sum_y;
+                for (var w = 0u; w < 2u; w++) {
+                    yq_f[j][w] = yq_f[j][w] + alpha * (outs[j].yq[w] - yq_f[j][w]);
+                }
+                if in_window {
+                    max_yq = lmax(max_yq, lmax(yq_f[j][0], yq_f[j][1]));
+                }
+                for (var w = 0u; w < 2u; w++) {
+                    let ov = outs[j].flange_overlap[w];
+                    if (code == FAIL_OK) & (ov > limit) {
+                        code = select(FAIL_DERAILED_RIGHT, FAIL_DERAILED_LEFT, w == 0u) + BODY_CODE * j;
+                        value = ov;
+                    }
+                }
             }
             if in_window {
-                max_yq = lmax(max_yq, lmax(yq_f[0], yq_f[1]));
+                for (var j = 0u; j < WHEELSETS; j++) {
+                    for (var w = 0u; w < 2u; w++) {
+                        if (code == FAIL_OK) & (yq_f[j][w] > m.raw.nadal_limit) {
+                            code = select(FAIL_NADAL_RIGHT, FAIL_NADAL_LEFT, w == 0u) + BODY_CODE * j;
+                            value = yq_f[j][w];
+                        }
+                    }
+                }
             }
-            // Failure: the flange overlap beyond the derailment limit (left first), Y/Q
-            // beyond Nadal's limit in the window, or a non-finite state. A failed lane keeps
-            // its last finite state.
-            let ov0 = stepped.out.flange_overlap[0];
-            let ov1 = stepped.out.flange_overlap[1];
-            let limit = m.raw.derail_overlap;
-            let nad0 = in_window & (yq_f[0] > m.raw.nadal_limit);
-            let nad1 = in_window & (yq_f[1] > m.raw.nadal_limit);
-            let bad_component = first_non_finite(stepped.next);
-            if (ov0 > limit) | (ov1 > limit) | nad0 | nad1 | (bad_component != 0u) {
-                let nadal_code = select(select(bad_component, FAIL_NADAL_RIGHT, nad1), FAIL_NADAL_LEFT, nad0);
-                let nadal_value = select(select(real(0.0), yq_f[1], nad1), yq_f[0], nad0);
-                fail_code = select(select(nadal_code, FAIL_DERAILED_RIGHT, ov1 > limit), FAIL_DERAILED_LEFT, ov0 > limit);
-                fail_value = select(select(nadal_value, ov1, ov1 > limit), ov0, ov0 > limit);
+            if code == FAIL_OK {
+                code = vehicle_non_finite(stepped.next);
+            }
+            if code != FAIL_OK {
+                fail_code = code;
+                fail_value = value;
                 fail_step = n;
             } else {
                 st = stepped.next;
             }
         }
         if (n + 1u) % every == 0u {
-            if writer {
-                record[((j + 1u) / every - 1u) * pad + i] = sy_block;
+            for (var j = 0u; j < WHEELSETS; j++) {
+                if writer {
+                    record[(((jn + 1u) / every - 1u) * WHEELSETS + j) * pad + i] = sy_block[j];
+                }
+                sy_block[j] = zero;
             }
-            sy_block = real(0.0);
         }
     }
 
     if !writer {
         return;
     }
-    for (var c = 0u; c < 5u; c++) {
-        state[(S_Q + c) * pad + i] = st.q[c];
-        state[(S_V + c) * pad + i] = st.v[c];
-        state[(S_DAMPER + c) * pad + i] = st.d[c];
+    for (var j = 0u; j < WHEELSETS; j++) {
+        for (var c = 0u; c < 5u; c++) {
+            state[(row_q(j) + c) * pad + i] = st.w[j].q[c];
+            state[(row_v(j) + c) * pad + i] = st.w[j].v[c];
+            state[(row_damper(j) + c) * pad + i] = st.w[j].d[c];
+        }
+        state[row_yq_f(j) * pad + i] = yq_f[j][0];
+        state[(row_yq_f(j) + 1u) * pad + i] = yq_f[j][1];
+        state[row_sy(j) * pad + i] = sy_block[j];
     }
     state[S_WEAR_SQ * pad + i] = acc.wear_sq;
     state[S_ACCEL_SQ * pad + i] = acc.accel_sq;
@@ -125,10 +263,20 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     state[S_PEAK_FLANGE * pad + i] = acc.peak_flange;
     state[S_FLANGE_WEAR_SQ * pad + i] = acc.flange_wear_sq;
     state[S_FLANGE_WEAR_C * pad + i] = acc.flange_wear_c;
-    state[S_SY_BLOCK * pad + i] = sy_block;
     state[S_MAX_YQ * pad + i] = max_yq;
-    state[S_YQ_F * pad + i] = yq_f[0];
-    state[(S_YQ_F + 1u) * pad + i] = yq_f[1];
+    if VEHICLE_BOGIE {
+        for (var c = 0u; c < 5u; c++) {
+            state[(S_FRAME_Q + c) * pad + i] = st.frame_q[c];
+            state[(S_FRAME_V + c) * pad + i] = st.frame_v[c];
+        }
+        state[S_WEAR_SQ_TRAIL * pad + i] = wear_trail.s;
+        state[S_WEAR_C_TRAIL * pad + i] = wear_trail.c;
+        state[S_FLANGE_WEAR_SQ_TRAIL * pad + i] = flange_wear_trail.s;
+        state[S_FLANGE_WEAR_C_TRAIL * pad + i] = flange_wear_trail.c;
+        for (var k = 0u; k < 18u; k++) {
+            state[(S_BODY + k) * pad + i] = bodies[k];
+        }
+    }
     state[S_FAIL_VALUE * pad + i] = fail_value;
     status[T_FAIL_CODE * pad + i] = fail_code;
     status[T_FAIL_STEP * pad + i] = fail_step;

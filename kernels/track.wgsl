@@ -53,10 +53,11 @@ fn track_distance(speed: real, ramp: real, ramp_start: real, t: real) -> real {
     return speed * t + real(0.5) * ramp * tau * tau;
 }
 
-// Mirror of `sample_track` in src/sim/run.rs: the track under one lane at time t,
-// s = track_distance(t) + x, from realisation `r`.
-fn sample_track(r: u32, speed: real, ramp: real, ramp_start: real, t: real, x: real) -> TrackSample {
-    let s = track_distance(speed, ramp, ramp_start, t) + x;
+// Mirror of `sample_track` in src/sim/run.rs: the track under one wheelset of a lane at
+// time t, s = track_distance(t) + x − `behind` (0 for the leading wheelset, the wheelbase
+// 2a for the bogie's trailing one), from realisation `r`.
+fn sample_track(r: u32, speed: real, ramp: real, ramp_start: real, t: real, x: real, behind: real) -> TrackSample {
+    let s = track_distance(speed, ramp, ramp_start, t) + x - behind;
     let zl = hermite_sample(TABLES_PER_TRACK * r, s);
     let zr = hermite_sample(TABLES_PER_TRACK * r + 1u, s);
     let y = hermite_sample(TABLES_PER_TRACK * r + 2u, s);

@@ -83,6 +83,8 @@ fn twin_rk4(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_ind
     let i = lane_index(wid, lid);
     let m = from_raw(model_raw(i, params.padded));
     let realisation = u32(io_get(TWIN_RK4_OUT + TWIN_STATE_ROWS, i));
-    let step = rk4_step(m, io_state(0u, i), consts[C_DT], consts[C_SIXTH], realisation, m.raw.speed, real(0.0), lid);
-    io_set_state(TWIN_RK4_OUT, i, step.next);
+    var st: Vehicle;
+    st.w[0] = io_state(0u, i);
+    let step = rk4_step(m, bogie_lanes(m), st, consts[C_DT], consts[C_SIXTH], realisation, m.raw.speed, real(0.0), lid);
+    io_set_state(TWIN_RK4_OUT, i, step.next.w[0]);
 }

@@ -235,12 +235,6 @@ impl Evaluator {
         for c in cands {
             c.validate()?;
         }
-        #[cfg(feature = "gpu")]
-        if matches!(self.engine, Engine::Gpu(_)) && cands[0].params.vehicle.model == crate::params::Model::Bogie {
-            return Err(SimError::GpuSetup(
-                "--model bogie runs on the CPU backends (scalar, scalar-f32, simd, simd-f32): the GPU kernels are the wheelset model's (issue 19)".into(),
-            ));
-        }
         let total: u64 = cands.iter().map(|c| c.steps()).sum();
         let mut done = 0u64;
         let mut out = Vec::with_capacity(cands.len());

@@ -611,6 +611,7 @@ pub fn wgsl_constants() -> String {
     ] {
         let _ = writeln!(s, "const FAIL_{name}: u32 = {}u;", code as u32);
     }
+    let _ = writeln!(s, "const BODY_CODE: u32 = {BODY_CODE}u;");
     let _ = writeln!(s, "const TABLES_PER_TRACK: u32 = {TABLES_PER_TRACK}u;");
     s
 }

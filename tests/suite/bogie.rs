@@ -9,7 +9,7 @@ use bogieopt::params::{Geometry, Model, Params, VerticalLevel};
 use bogieopt::sim::Candidate;
 use std::sync::Arc;
 
-use crate::common::{assert_backends_agree, gpu_error, trace};
+use crate::common::{assert_backends_agree, trace};
 
 fn bogie(geometry: Geometry) -> Params {
     let mut p = Params::defaults();
@@ -211,15 +211,4 @@ fn bogie_backends_agree() {
             .collect();
         assert_backends_agree(&cands, &format!("{geometry:?}"));
     }
-}
-
-/// The model runs only on the CPU: the GPU backend refuses a bogie before any work with
-/// exit status 2, naming the model and the backends that run it.
-#[cfg(feature = "gpu")]
-#[test]
-fn gpu_backend_refuses_the_bogie() {
-    let mut p = bogie(Geometry::Paper);
-    p.track.length = 10.0;
-    let Some(e) = gpu_error(Candidate::new(Arc::new(p), "P1").unwrap()) else { return };
-    assert!(matches!(e, bogieopt::sim::SimError::GpuSetup(_)) && e.to_string().contains("bogie"), "{e}");
 }

@@ -224,6 +224,115 @@ fn gpu_maxwell_dampers_match_the_reference() {
     assert_gpu_matches(ev, "Maxwell", &cands, &reference);
 }
 
+/// 12 bogie candidates (issue 19): the five scenarios at several speeds, dampers and
+/// seeds in `geometry`, flange friction on (the bogie's default), every third lane with
+/// a 3.0 m wheelbase beside the benchmark's 2.6 m (the trailing wheelset's track delay is
+/// per lane; in the profile geometry these start 7 mm off centre, on the flange), every fourth with Maxwell bushes, and in the paper geometry one
+/// flange-less P5 lane that leaves the rails in its curve and must fail alone, naming
+/// its wheelset.
+fn bogie_batch(geometry: Geometry) -> Vec<Candidate> {
+    let mut p = Params::defaults();
+    p.vehicle.model = bogieopt::params::Model::Bogie;
+    p.contact.geometry = geometry;
+    p.track.run_in = 20.0;
+    p.track.length = 30.0;
+    let mut long = p.clone();
+    long.bogie.semi_wheelbase = 1.5;
+    if geometry == Geometry::Profile {
+        // On the flange from t = 0 (no run-in): the short track's profile lanes reach it so.
+        long.integration.initial_lateral = 0.007;
+        long.track.run_in = 0.0;
+    }
+    let mut bushed = p.clone();
+    (bushed.dampers.series_kx, bushed.dampers.series_ky, bushed.dampers.series_kz) = (2e7, 5e6, 5e6);
+    let (p, long, bushed) = (Arc::new(p), Arc::new(long), Arc::new(bushed));
+    let scen = ["P1", "P2", "P3", "P4", "P5"];
+    let mut v: Vec<Candidate> = (0..11usize)
+        .map(|k| {
+            let params = match (k % 3, k % 4) {
+                (2, _) => long.clone(),
+                (_, 3) => bushed.clone(),
+                _ => p.clone(),
+            };
+            let mut c = Candidate::new(params, scen[k % 5]).unwrap();
+            c.speed = c.scenario.speed * (0.5 + 0.05 * k as f64);
+            c.dampers = [5e4 * (1.0 + (k % 10) as f64), 1e3 * (k as f64 * 37.0 % 11.0), 5e5 - 4e4 * (k % 10) as f64];
+            c.seed = 1 + (k as u64 % 3);
+            c
+        })
+        .collect();
+    if geometry == Geometry::Paper {
+        let mut no_flange = Params::defaults();
+        no_flange.vehicle.model = bogieopt::params::Model::Bogie;
+        no_flange.contact.geometry = geometry;
+        no_flange.flange.stiffness = 0.0;
+        no_flange.flange.damping = 0.0;
+        no_flange.track.run_in = 100.0;
+        no_flange.track.length = 30.0;
+        v.insert(4, Candidate::new(Arc::new(no_flange), "P5").unwrap());
+    }
+    v
+}
+
+/// The bogie's own numbers (docs/model.md §10): each wheelset's Γw and Γs and every
+/// body's largest |y| within `tol` (Γs also within `abs_safety` N), failures of the same
+/// body and cause.
+fn assert_bodies_close(what: &str, refs: &[Outcome], got: &[Outcome], tol: f64, abs_safety: f64) {
+    for (i, (a, b)) in refs.iter().zip(got).enumerate() {
+        // The failure's body and cause (its value and step may differ in the last digits).
+        let cause = |o: &Outcome| o.status.label().replace(|c: char| c.is_ascii_digit() || c == '.', "");
+        assert_eq!(cause(a), cause(b), "{what} lane {i}");
+        if !a.status.is_ok() {
+            continue;
+        }
+        let (x, y) = (a.bogie.as_ref().unwrap(), b.bogie.as_ref().expect("a bogie outcome"));
+        let bodies = x.wheelsets.iter().chain([&x.frame]).zip(y.wheelsets.iter().chain([&y.frame]));
+        for (k, (p, q)) in bodies.enumerate() {
+            let (m, n) = (p.y.max, q.y.max);
+            assert!(rel(m, n) < tol, "{what} lane {i} body {k} max |y|: {m} vs {n}");
+            if let (Some(m), Some(n)) = (p.wear, q.wear) {
+                assert!(rel(m, n) < tol, "{what} lane {i} wheelset {k} Γw: {m} vs {n}");
+            }
+            if let (Some(m), Some(n)) = (p.safety, q.safety) {
+                assert!(rel(m, n) < tol || (m - n).abs() < abs_safety, "{what} lane {i} wheelset {k} Γs: {m} vs {n}");
+            }
+        }
+    }
+}
+
+/// The bogie (issue 19) on the GPU in the paper, conicity and profile geometries: f32
+/// within 1e-3 and f64 (where the adapter has it) within 1e-9 of the scalar reference,
+/// the objectives, every body's numbers and the failing lane's message (its wheelset
+/// named) alike.
+#[test]
+fn gpu_bogie_matches_the_reference() {
+    if gpu_evaluator(Precision::F32).is_none() {
+        return;
+    }
+    for geometry in [Geometry::Paper, Geometry::Conicity, Geometry::Profile] {
+        let cands = bogie_batch(geometry);
+        let reference = evaluate(&cands, Backend::Scalar, Some(2), None).unwrap();
+        if geometry == Geometry::Paper {
+            let failed: Vec<usize> =
+                reference.iter().enumerate().filter(|(_, o)| !o.status.is_ok()).map(|(i, _)| i).collect();
+            assert_eq!(failed, vec![4], "{geometry:?}");
+            assert!(reference[4].status.label().contains("wheelset"), "{}", reference[4].status.label());
+        }
+        assert!(reference.iter().any(|o| o.wear_flange > 0.0), "{geometry:?}: some lane's flange does creep work");
+        let mut precisions = vec![(Precision::F32, 1e-3, 1.0)];
+        if has_f64() {
+            precisions.push((Precision::F64, 1e-9, 0.0));
+        }
+        for (p, tol, abs_safety) in precisions {
+            let mut ev = gpu_evaluator(p).unwrap();
+            let got = ev.evaluate(&cands, None).unwrap();
+            let what = format!("gpu {} bogie {geometry:?} vs scalar f64", p.name());
+            assert_close(&what, &reference, &got, tol, abs_safety);
+            assert_bodies_close(&what, &reference, &got, tol, abs_safety);
+        }
+    }
+}
+
 /// A speed ramp (the critical-speed runs) on the GPU: the same lanes as the mixed batch,
 /// each slowing at 1.5 m/s² after 10 m, within the tolerances of constant-speed lanes.
 #[test]
@@ -242,41 +351,58 @@ fn gpu_speed_ramp_matches_the_reference() {
     assert_gpu_matches(ev, "ramp", &cands, &reference);
 }
 
+/// An outcome's numbers as bits, the bogie's per-body numbers included (Debug prints an
+/// f64 as its shortest round trip: equal strings are equal bits).
+fn all_bits(o: &Outcome) -> ([u64; 9], String) {
+    (bits(o), format!("{:?}", o.bogie))
+}
+
+/// The wheelset model's mixed batch and the bogie's (paper geometry), on short tracks.
+fn both_models() -> [Vec<Candidate>; 2] {
+    [shortened(mixed_batch(), 5.0, 15.0), shortened(bogie_batch(Geometry::Paper), 5.0, 15.0)]
+}
+
 #[test]
 fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
     let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
-    let cands = shortened(mixed_batch(), 5.0, 15.0);
-    let all = ev.evaluate(&cands, None).unwrap();
-    for i in [0usize, 5, 11] {
-        let alone = ev.evaluate(&cands[i..i + 1], None).unwrap();
-        assert_eq!(bits(&alone[0]), bits(&all[i]), "candidate {i} alone");
-    }
-    let mut rev = cands.clone();
-    rev.reverse();
-    let back = ev.evaluate(&rev, None).unwrap();
-    for (i, o) in back.iter().enumerate() {
-        assert_eq!(bits(o), bits(&all[cands.len() - 1 - i]), "reversed position {i}");
-    }
-    // Resuming after every record block (K = record_every steps) changes nothing.
-    ev.gpu_runner().unwrap().fixed_blocks = Some(1);
-    let short = ev.evaluate(&cands[..3], None).unwrap();
-    for i in 0..3 {
-        assert_eq!(bits(&short[i]), bits(&all[i]), "K = 1 block, candidate {i}");
+    for cands in both_models() {
+        let all = ev.evaluate(&cands, None).unwrap();
+        for i in [0usize, 5, 11] {
+            let alone = ev.evaluate(&cands[i..i + 1], None).unwrap();
+            assert_eq!(all_bits(&alone[0]), all_bits(&all[i]), "candidate {i} alone");
+        }
+        let mut rev = cands.clone();
+        rev.reverse();
+        let back = ev.evaluate(&rev, None).unwrap();
+        for (i, o) in back.iter().enumerate() {
+            assert_eq!(all_bits(o), all_bits(&all[cands.len() - 1 - i]), "reversed position {i}");
+        }
+        // Resuming after every record block (K = record_every steps) changes nothing: the
+        // bogie's frame, trailing wheelset and per-body sums round-trip through the state rows.
+        ev.gpu_runner().unwrap().fixed_blocks = Some(1);
+        let short = ev.evaluate(&cands[..3], None).unwrap();
+        for i in 0..3 {
+            assert_eq!(all_bits(&short[i]), all_bits(&all[i]), "K = 1 block, candidate {i}");
+        }
+        ev.gpu_runner().unwrap().fixed_blocks = None;
     }
 }
 
 #[test]
 fn strip_parallel_mapping_gives_the_one_invocation_numbers() {
     // The workgroup mapping adds the same strip forces in the same order, so on one device
-    // it reproduces the one-invocation mapping bit for bit.
+    // it reproduces the one-invocation mapping bit for bit, in either vehicle model.
     let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
-    let cands: Vec<Candidate> = shortened(mixed_batch(), 5.0, 15.0).into_iter().take(6).collect();
-    let lane = ev.evaluate(&cands, None).unwrap();
-    ev.gpu_runner().unwrap().mapping = Mapping::Strips;
-    let strips = ev.evaluate(&cands, None).unwrap();
-    for (i, (a, b)) in lane.iter().zip(&strips).enumerate() {
-        assert_eq!(a.status, b.status, "candidate {i}");
-        assert_eq!(bits(a), bits(b), "candidate {i}: lane {a:?}\nstrips {b:?}");
+    for cands in both_models() {
+        let cands: Vec<Candidate> = cands.into_iter().take(6).collect();
+        ev.gpu_runner().unwrap().mapping = Mapping::Lane;
+        let lane = ev.evaluate(&cands, None).unwrap();
+        ev.gpu_runner().unwrap().mapping = Mapping::Strips;
+        let strips = ev.evaluate(&cands, None).unwrap();
+        for (i, (a, b)) in lane.iter().zip(&strips).enumerate() {
+            assert_eq!(a.status, b.status, "candidate {i}");
+            assert_eq!(all_bits(a), all_bits(b), "candidate {i}: lane {a:?}\nstrips {b:?}");
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 
 use bogieopt::batch::gpu::layout::StepParams;
 use bogieopt::batch::gpu::shaders::{
-    step_module, GeometryVariant, GEOMETRY_FILES, KERNEL_FILES, MAPPING_FILES, STEP_FILE,
+    step_module, GeometryVariant, VehicleVariant, GEOMETRY_FILES, KERNEL_FILES, MAPPING_FILES, STEP_FILE,
 };
 use bogieopt::batch::gpu::{Mapping, Precision};
 use bogieopt::contact::fastsim::Grid;
@@ -25,10 +25,12 @@ fn step_module_validates_in_f32_and_f64_for_both_bounds_and_odd_grids() {
         let g = Grid::new(nx, ny, bound);
         for map in [Mapping::Lane, Mapping::Strips] {
             for geo in [GeometryVariant::Constant, GeometryVariant::Profile] {
-                validate(&step_module(Precision::F32, map, &g, geo), false)
-                    .unwrap_or_else(|e| panic!("f32 {map:?} {geo:?} {nx}x{ny}: {e}"));
-                validate(&step_module(Precision::F64, map, &g, geo), true)
-                    .unwrap_or_else(|e| panic!("f64 {map:?} {geo:?} {nx}x{ny}: {e}"));
+                for veh in [VehicleVariant::Wheelset, VehicleVariant::Bogie] {
+                    validate(&step_module(Precision::F32, map, &g, geo, veh), false)
+                        .unwrap_or_else(|e| panic!("f32 {map:?} {geo:?} {veh:?} {nx}x{ny}: {e}"));
+                    validate(&step_module(Precision::F64, map, &g, geo, veh), true)
+                        .unwrap_or_else(|e| panic!("f64 {map:?} {geo:?} {veh:?} {nx}x{ny}: {e}"));
+                }
             }
         }
     }
@@ -39,7 +41,11 @@ fn f64_variant_needs_the_float64_capability() {
     // The f64 module really is f64 (the alias substitution took effect): without the
     // capability naga rejects it.
     let g = Grid::new(10, 10, Bound::Parabolic);
-    assert!(validate(&step_module(Precision::F64, Mapping::Lane, &g, GeometryVariant::Constant), false).is_err());
+    assert!(validate(
+        &step_module(Precision::F64, Mapping::Lane, &g, GeometryVariant::Constant, VehicleVariant::Wheelset),
+        false
+    )
+    .is_err());
 }
 
 #[test]
@@ -47,7 +53,7 @@ fn every_kernel_file_is_part_of_the_module() {
     let g = Grid::new(10, 10, Bound::Parabolic);
     for (k, map) in [Mapping::Lane, Mapping::Strips].into_iter().enumerate() {
         for (gi, geo) in [GeometryVariant::Constant, GeometryVariant::Profile].into_iter().enumerate() {
-            let src = step_module(Precision::F32, map, &g, geo);
+            let src = step_module(Precision::F32, map, &g, geo, VehicleVariant::Bogie);
             for (name, text) in KERNEL_FILES.iter().chain([&GEOMETRY_FILES[gi], &MAPPING_FILES[k], &STEP_FILE]) {
                 assert!(src.contains(text), "{name} missing from the {map:?} {geo:?} module");
             }
@@ -60,7 +66,11 @@ fn every_kernel_file_is_part_of_the_module() {
 #[test]
 fn step_params_layout_matches_wgsl() {
     let g = Grid::new(10, 10, Bound::Parabolic);
-    let m = validate(&step_module(Precision::F32, Mapping::Lane, &g, GeometryVariant::Constant), false).unwrap();
+    let m = validate(
+        &step_module(Precision::F32, Mapping::Lane, &g, GeometryVariant::Constant, VehicleVariant::Wheelset),
+        false,
+    )
+    .unwrap();
     let (_, ty) = m.types.iter().find(|(_, t)| t.name.as_deref() == Some("StepParams")).expect("StepParams in WGSL");
     let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("StepParams is not a struct") };
     assert_eq!(*span as usize, std::mem::size_of::<StepParams>());

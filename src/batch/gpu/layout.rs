@@ -9,10 +9,10 @@
 //! and are dropped from the results.
 //!
 //! Device memory per candidate, `w` bytes per real (4 for f32, 8 for f64):
-//! model 39 w + state 22 w (the 21 CPU fields and the fail value) + lanes 16 B + status 8 B + record (K / record_every) w, plus the
-//! shared track tables (3 per realisation, 2 w per node). At f32, K = 2048 steps and
-//! record_every = 4 that is 2.3 KiB per candidate: 65 536 candidates on one shared
-//! realisation take about 150 MiB.
+//! model `MODEL_FIELDS` w + state `STATE_ROWS` w (the CPU state's fields and the fail
+//! value) + lanes 16 B + status 8 B + record (K / record_every) w per wheelset, plus the
+//! shared track tables (3 per realisation, 2 w per node). The exact figure is
+//! [`HostBuffers::device_bytes`] (`RunStats::device_bytes` after a run).
 
 use crate::layout::{state as sf, Batch};
 
@@ -123,8 +123,10 @@ impl HostBuffers {
         let mut lanes = vec![0u32; LANE_ROWS * padded];
         let step32 = |n: u64| u32::try_from(n).expect("step count beyond u32 on the GPU");
         for i in 0..padded {
-            for c in 0..10 {
-                state[c * padded + i] = batch.initial[c * padded + i];
+            // Every body's initial positions and rates (the trailing wheelset's and the
+            // frame's rows are zero in the wheelset model).
+            for k in 0..crate::layout::INITIAL_ROWS {
+                state[crate::layout::initial_field(k) * padded + i] = batch.initial[k * padded + i];
             }
             lanes[L_N0 * padded + i] = step32(batch.n0[i]);
             lanes[L_N1 * padded + i] = step32(batch.n1[i]);

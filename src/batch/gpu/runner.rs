@@ -39,7 +39,7 @@ pub struct RunStats {
 }
 
 struct Pipeline {
-    key: (Precision, Mapping, usize, usize, String, shaders::GeometryVariant),
+    key: (Precision, Mapping, usize, usize, String, shaders::GeometryVariant, shaders::VehicleVariant),
     pipeline: wgpu::ComputePipeline,
 }
 
@@ -102,18 +102,26 @@ impl GpuRunner {
         } else {
             shaders::GeometryVariant::Constant
         };
-        let key = (p, self.mapping, g.nx, g.ny, format!("{:?}", g.bound), geometry);
+        let vehicle = shaders::VehicleVariant::of(batch.bogie);
+        let key = (p, self.mapping, g.nx, g.ny, format!("{:?}", g.bound), geometry, vehicle);
         if let Some(i) = self.pipelines.iter().position(|q| q.key == key) {
             return Ok(i);
         }
         self.ctx.check_precision(p)?;
-        let source = shaders::step_module(p, self.mapping, g, geometry);
+        let source = shaders::step_module(p, self.mapping, g, geometry, vehicle);
         let pipeline = compile(&self.ctx, source, shaders::ENTRY, &format!("step ({})", p.name()))?;
         self.pipelines.push(Pipeline { key, pipeline });
         Ok(self.pipelines.len() - 1)
     }
 
-    fn upload(&self, hb: &HostBuffers, p: Precision, depth: usize, pipe: &wgpu::ComputePipeline) -> Buffers {
+    /// `depth` record blocks of `wheelsets` ΣY rows each.
+    fn upload(
+        &self,
+        hb: &HostBuffers,
+        p: Precision,
+        (depth, wheelsets): (usize, usize),
+        pipe: &wgpu::ComputePipeline,
+    ) -> Buffers {
         let d = &self.ctx.device;
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
         let init = |label: &str, contents: &[u8]| {
@@ -141,8 +149,8 @@ impl GpuRunner {
         let tables = init("tables", bytemuck::cast_slice(&hb.tables));
         let state = init("state", &reals(&hb.state, p));
         let status = init("status", bytemuck::cast_slice(&vec![0u32; layout::STATUS_ROWS * hb.padded]));
-        let record = empty("record", rb * depth * hb.padded, storage);
-        let record_read = empty("record read", rb * depth * hb.padded, read);
+        let record = empty("record", rb * depth * wheelsets * hb.padded, storage);
+        let record_read = empty("record read", rb * depth * wheelsets * hb.padded, read);
         let result_read = empty("result read", rb * layout::RESULT_ROWS.len() * hb.padded, read);
         let status_read = empty("status read", 4 * layout::STATUS_ROWS * hb.padded, read);
         // Binding 9, the profile table, exists only in the profile variant's module.
@@ -183,12 +191,14 @@ impl GpuRunner {
         assert_eq!(batch.width, self.mapping.lanes_per_group(), "batch laid out for another mapping");
         let hb = HostBuffers::from_batch(batch);
         let pipe = self.pipelines[pi].pipeline.clone();
-        let depth =
-            record_depth(hb.padded, real_bytes(precision), self.ctx.device.limits().max_storage_buffer_binding_size);
-        let bufs = self.upload(&hb, precision, depth, &pipe);
+        // The bogie records both wheelsets' ΣY per block (`Batch::rec_offset`).
+        let wheelsets = shaders::VehicleVariant::of(batch.bogie).wheelsets();
+        let limit = self.ctx.device.limits().max_storage_buffer_binding_size;
+        let depth = record_depth(hb.padded * wheelsets, real_bytes(precision), limit);
+        let bufs = self.upload(&hb, precision, (depth, wheelsets), &pipe);
         let mut stats = RunStats {
             upload: t_up.elapsed(),
-            device_bytes: hb.device_bytes(real_bytes(precision), depth),
+            device_bytes: hb.device_bytes(real_bytes(precision), depth * wheelsets),
             ..Default::default()
         };
         let every = batch.record_every;
@@ -221,18 +231,22 @@ impl GpuRunner {
                 pass.set_bind_group(0, &bufs.bind, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
             }
-            let rec_bytes = (rb * kb * pad) as u64;
+            let rec_bytes = (rb * kb * wheelsets * pad) as u64;
             enc.copy_buffer_to_buffer(&bufs.record, 0, &bufs.record_read, 0, rec_bytes);
             self.ctx.queue.submit([enc.finish()]);
             let rec = from_reals(&self.read(&bufs.record_read, rec_bytes)?, precision);
             let elapsed = t0.elapsed();
             stats.dispatches += 1;
+            // Lane i's records: each wheelset's blocks in turn (`sim::run::finish`).
             for j in 0..kb {
                 let k = (n / every) as usize + j;
                 for i in 0..hb.len {
                     let base = batch.rec_offset[i];
-                    if base + k < batch.rec_offset[i + 1] {
-                        out.records[base + k] = rec[j * pad + i] * inv;
+                    let per = (batch.rec_offset[i + 1] - base) / wheelsets;
+                    if k < per {
+                        for w in 0..wheelsets {
+                            out.records[base + w * per + k] = rec[(j * wheelsets + w) * pad + i] * inv;
+                        }
                     }
                 }
             }

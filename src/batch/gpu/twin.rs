@@ -11,7 +11,7 @@
 use super::context::{GpuContext, GpuError, Mapping, Precision};
 use super::layout::{track_buffers, StepParams};
 use super::runner::{compile, from_reals, read_buffer, real_bytes, reals};
-use super::shaders::{self, GeometryVariant, GEOMETRY_FILES, KERNEL_FILES, MAPPING_FILES};
+use super::shaders::{self, GeometryVariant, VehicleVariant, GEOMETRY_FILES, KERNEL_FILES, MAPPING_FILES};
 use crate::contact::fastsim::{CreepForces, Grid, TangentialProblem};
 use crate::dynamics::model::MODEL_FIELDS;
 use crate::dynamics::{ModelScalars, State, TrackSample};
@@ -49,7 +49,7 @@ pub struct RhsOut {
 
 /// The twin module for `precision` and `grid`.
 pub fn module(precision: Precision, grid: &Grid) -> String {
-    let mut s = shaders::prelude(precision, Mapping::Lane, grid, GeometryVariant::Constant);
+    let mut s = shaders::prelude(precision, Mapping::Lane, grid, GeometryVariant::Constant, VehicleVariant::Wheelset);
     s += &format!(
         "const TWIN_FASTSIM_OUT: u32 = {FASTSIM_OUT}u;\nconst TWIN_RHS_STATE: u32 = {RHS_STATE}u;\n\
          const TWIN_RHS_OUT: u32 = {RHS_OUT}u;\nconst TWIN_RK4_OUT: u32 = {RK4_OUT}u;\n\

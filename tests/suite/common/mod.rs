@@ -135,15 +135,6 @@ pub fn trace(c: &bogieopt::sim::Candidate) -> (Outcome, Vec<bogieopt::sim::Trace
     (o, rows)
 }
 
-/// The GPU backend's (f32) error for `c`, which it must refuse before any work; None
-/// without an adapter (`gpu_context`).
-pub fn gpu_error(c: bogieopt::sim::Candidate) -> Option<bogieopt::sim::SimError> {
-    let ctx = gpu_context()?;
-    let runner = bogieopt::batch::gpu::GpuRunner::new(ctx);
-    let mut ev = bogieopt::batch::Evaluator::with_gpu_runner(runner, bogieopt::batch::Precision::F32, Some(1)).unwrap();
-    Some(ev.evaluate(&[c], None).unwrap_err())
-}
-
 /// `cands` on the scalar reference (every one must run to its end) against SIMD f64 and
 /// f32 under every instruction set: SIMD f64 the same bits in every number (the bogie's
 /// per-body numbers included), the f32 backend ok and within 1e-3 on Γw, Γc and the
