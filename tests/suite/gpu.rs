@@ -234,8 +234,8 @@ fn bogie_batch(geometry: Geometry) -> Vec<Candidate> {
     let mut p = Params::defaults();
     p.vehicle.model = bogieopt::params::Model::Bogie;
     p.contact.geometry = geometry;
-    p.track.run_in = 20.0;
-    p.track.length = 30.0;
+    p.track.run_in = 10.0;
+    p.track.length = 20.0;
     let mut long = p.clone();
     long.bogie.semi_wheelbase = 1.5;
     if geometry == Geometry::Profile {
@@ -268,7 +268,7 @@ fn bogie_batch(geometry: Geometry) -> Vec<Candidate> {
         no_flange.flange.stiffness = 0.0;
         no_flange.flange.damping = 0.0;
         no_flange.track.run_in = 100.0;
-        no_flange.track.length = 30.0;
+        no_flange.track.length = 20.0;
         v.insert(4, Candidate::new(Arc::new(no_flange), "P5").unwrap());
     }
     v
@@ -447,16 +447,24 @@ fn simulate_with_backend_gpu_matches_the_reference() {
         assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice(&o.stdout).unwrap()
     };
-    let reference = run(&["--backend", "scalar"]);
-    let mut cases = vec![(vec!["--backend", "gpu"], 1e-3)];
-    if has_f64() {
-        cases.push((vec!["--backend", "gpu", "--precision", "f64"], 1e-9));
-    }
-    for (args, tol) in cases {
-        let got = run(&args);
-        for k in ["wear", "comfort", "safety"] {
-            let (a, b) = (got[k].as_f64().unwrap(), reference[k].as_f64().unwrap());
-            assert!(rel(a, b) < tol, "{args:?} {k}: {a} vs {b}");
+    // Either vehicle model; the bogie's JSON carries each body's numbers too.
+    for model in ["wheelset", "bogie"] {
+        let reference = run(&["--backend", "scalar", "--model", model]);
+        let mut cases = vec![(vec!["--backend", "gpu", "--model", model], 1e-3)];
+        if has_f64() {
+            cases.push((vec!["--backend", "gpu", "--precision", "f64", "--model", model], 1e-9));
+        }
+        for (args, tol) in cases {
+            let got = run(&args);
+            let mut keys = vec!["/wear", "/comfort", "/safety"];
+            if model == "bogie" {
+                keys.extend(["/wheelsets/0/wear", "/wheelsets/1/safety", "/frame/y/max"]);
+            }
+            for k in keys {
+                let (a, b) = (got.pointer(k), reference.pointer(k));
+                let (a, b) = (a.and_then(|v| v.as_f64()).expect(k), b.and_then(|v| v.as_f64()).expect(k));
+                assert!(rel(a, b) < tol, "{args:?} {k}: {a} vs {b}");
+            }
         }
     }
     let o = std::process::Command::new(bin)
