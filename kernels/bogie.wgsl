@@ -43,16 +43,21 @@ fn bogie_lanes(m: ModelLanes) -> BogieLanes {
 }
 
 // `BogieState`: the frame's [y, z, roll, pitch, yaw] and rates, and each wheelset's
-// `State` (leading first). The wheelset model uses `w[0]` alone.
+// `State` (leading first): WHEELSETS of them, so that the wheelset model's module carries
+// one (its frame is never read there).
 struct Vehicle {
     frame_q: array<real, 5>,
     frame_v: array<real, 5>,
-    w: array<State, 2>,
+    w: array<State, WHEELSETS>,
 }
+
+// The trailing wheelset's index in `Vehicle::w` (0 in the wheelset model's module, where
+// the code that reads it is never run).
+const TRAILING: u32 = WHEELSETS - 1u;
 
 struct VehicleDerivative {
     d: Vehicle,
-    out: array<Outputs, 2>,
+    out: array<Outputs, WHEELSETS>,
 }
 
 // `WHEELSET_SIDE[j]`: the leading wheelset ahead of the frame's centre (+a), the
@@ -63,7 +68,7 @@ fn wheelset_side(j: u32) -> real {
 
 // `bogie_motion` of src/dynamics/bogie.rs: the suspension, the reactions on the frame and
 // every body's accelerations, given each wheelset's contact forces and outputs.
-fn bogie_motion(m: ModelLanes, b: BogieLanes, st_in: Vehicle, contacts_in: array<Contact, 2>) -> VehicleDerivative {
+fn bogie_motion(m: ModelLanes, b: BogieLanes, st_in: Vehicle, contacts_in: array<Contact, WHEELSETS>) -> VehicleDerivative {
     let r = m.raw;
     let zero = real(0.0);
     var st = st_in;
@@ -83,8 +88,8 @@ fn bogie_motion(m: ModelLanes, b: BogieLanes, st_in: Vehicle, contacts_in: array
     // Forces and moments on the frame: [Fy, Fz, Mx, My, Mz].
     var ff = array<real, 5>(zero, zero, zero, zero, zero);
     var d: Vehicle;
-    var outs: array<Outputs, 2>;
-    for (var j = 0u; j < 2u; j++) {
+    var outs: array<Outputs, WHEELSETS>;
+    for (var j = 0u; j < WHEELSETS; j++) {
         let w = st.w[j];
         let aj = wheelset_side(j) * b.a;
         var sums = contacts[j].sums;

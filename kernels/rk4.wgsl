@@ -6,38 +6,41 @@
 // invocation's realisation, initial speed and ramp, the trailing wheelset a wheelbase 2a
 // behind the leading one.
 
-// `vehicle_rhs`: each wheelset's contact at one call site, in a loop over the wheelsets,
-// then the bogie's motion or the wheelset model's suspension and motion.
+// `vehicle_rhs`: either model's right-hand side. The bogie evaluates each wheelset's
+// contact at one call site, in a loop over the wheelsets, then its motion; the wheelset
+// model is its own right-hand side (`rhs`, the same operations as the CPU's
+// `ground_suspension` + `wheelset_motion` after the contact). Unlike the CPU loop, the
+// two paths are separate: a module holds only its own model's (`VEHICLE_BOGIE` is a
+// constant), and the wheelset model's then holds no array of contacts, which on
+// lavapipe cost it 12–25 % of its speed.
 fn vehicle_rhs(m: ModelLanes, b: BogieLanes, st_in: Vehicle, realisation: u32, speed: real, t: real, lid: u32) -> VehicleDerivative {
     var st = st_in;
-    var contacts: array<Contact, 2>;
-    for (var j = 0u; j < WHEELSETS; j++) {
-        let w = st.w[j];
-        let behind = select(real(2.0) * b.a, real(0.0), j == 0u);
-        let tr = sample_track(realisation, speed, m.raw.speed_ramp, m.raw.ramp_start, t, w.q[0], behind);
-        contacts[j] = contact_sums(m, tr, w, lid);
-    }
     if VEHICLE_BOGIE {
+        var contacts: array<Contact, WHEELSETS>;
+        for (var j = 0u; j < WHEELSETS; j++) {
+            let w = st.w[j];
+            let behind = select(real(2.0) * b.a, real(0.0), j == 0u);
+            let tr = sample_track(realisation, speed, m.raw.speed_ramp, m.raw.ramp_start, t, w.q[0], behind);
+            contacts[j] = contact_sums(m, tr, w, lid);
+        }
         return bogie_motion(m, b, st, contacts);
     }
-    var sums = contacts[0].sums;
-    var out = contacts[0].out;
     let w = st.w[0];
-    let dd = ground_suspension(m, w, &sums);
+    let tr = sample_track(realisation, speed, m.raw.speed_ramp, m.raw.ramp_start, t, w.q[0], real(0.0));
+    let res = rhs(m, tr, w, lid);
     var d: Vehicle;
-    var dw = wheelset_motion(m, w, sums, &out);
-    dw.d = dd;
-    d.w[0] = dw;
-    return VehicleDerivative(d, array<Outputs, 2>(out, contacts[1].out));
+    d.w[0] = res.d;
+    var outs: array<Outputs, WHEELSETS>;
+    outs[0] = res.out;
+    return VehicleDerivative(d, outs);
 }
 
 // `BogieState::axpy_bodies`: st + h · d over the bodies the model has (the rest copied).
 fn axpy_bodies(st: Vehicle, h: real, d: Vehicle) -> Vehicle {
     var r = st;
-    for (var j = 0u; j < WHEELSETS; j++) {
-        r.w[j] = axpy(st.w[j], h, d.w[j]);
-    }
+    r.w[0] = axpy(st.w[0], h, d.w[0]);
     if VEHICLE_BOGIE {
+        r.w[TRAILING] = axpy(st.w[TRAILING], h, d.w[TRAILING]);
         var a = st;
         var b = d;
         for (var i = 0u; i < 5u; i++) {
@@ -49,16 +52,23 @@ fn axpy_bodies(st: Vehicle, h: real, d: Vehicle) -> Vehicle {
 }
 
 // `BogieState::add_scaled`: sum += w · d over the bodies the model has.
+// One wheelset's part of `add_scaled`: sum + w · d.
+fn add_scaled_state(sum: State, w: real, d_in: State) -> State {
+    var r = sum;
+    var d = d_in;
+    for (var i = 0u; i < 5u; i++) {
+        r.q[i] += w * d.q[i];
+        r.v[i] += w * d.v[i];
+        r.d[i] += w * d.d[i];
+    }
+    return r;
+}
+
 fn add_scaled(sum: ptr<function, Vehicle>, w: real, d_in: Vehicle) {
     var d = d_in;
-    for (var j = 0u; j < WHEELSETS; j++) {
-        for (var i = 0u; i < 5u; i++) {
-            (*sum).w[j].q[i] += w * d.w[j].q[i];
-            (*sum).w[j].v[i] += w * d.w[j].v[i];
-            (*sum).w[j].d[i] += w * d.w[j].d[i];
-        }
-    }
+    (*sum).w[0] = add_scaled_state((*sum).w[0], w, d.w[0]);
     if VEHICLE_BOGIE {
+        (*sum).w[TRAILING] = add_scaled_state((*sum).w[TRAILING], w, d.w[TRAILING]);
         for (var i = 0u; i < 5u; i++) {
             (*sum).frame_q[i] += w * d.frame_q[i];
             (*sum).frame_v[i] += w * d.frame_v[i];
@@ -70,16 +80,16 @@ struct Step {
     next: Vehicle,
     // The outputs of the first stage (the state at the start of the step), which feed
     // the objectives, and its derivative (the frame's accelerations feed the bogie's Γc).
-    out: array<Outputs, 2>,
-    k1: Vehicle,
+    out: array<Outputs, WHEELSETS>,
+    k1_frame_v: array<real, 5>,
 }
 
 fn rk4_step(m: ModelLanes, b: BogieLanes, st: Vehicle, dt: real, sixth: real, realisation: u32, speed: real, t: real, lid: u32) -> Step {
     // Stage k evaluates at st + C[k] dt · k_{k−1}, time offset C[k] dt; weights 1, 2, 2, 1.
     var k_prev: Vehicle;
     var sum: Vehicle;
-    var first: array<Outputs, 2>;
-    var k1: Vehicle;
+    var first: array<Outputs, WHEELSETS>;
+    var k1_frame_v: array<real, 5>;
     for (var s = 0u; s < 4u; s++) {
         let c = select(select(real(0.5), real(1.0), s == 3u), real(0.0), s == 0u);
         let cdt = c * dt;
@@ -92,11 +102,11 @@ fn rk4_step(m: ModelLanes, b: BogieLanes, st: Vehicle, dt: real, sixth: real, re
         if s == 0u {
             first = res.out;
             sum = k;
-            k1 = k;
+            k1_frame_v = k.frame_v;
         } else {
             add_scaled(&sum, select(real(2.0), real(1.0), s == 3u), k);
         }
         k_prev = k;
     }
-    return Step(axpy_bodies(st, sixth, sum), first, k1);
+    return Step(axpy_bodies(st, sixth, sum), first, k1_frame_v);
 }

@@ -44,8 +44,8 @@ fn row_sy(j: u32) -> u32 {
 
 // `frame_box_accel_sq` of src/sim/run.rs: the bogie's Γc integrand, the mean over the four
 // axle boxes of the frame's squared lateral and vertical acceleration there.
-fn frame_box_accel_sq(m: ModelLanes, b: BogieLanes, d: Vehicle) -> real {
-    var f = d.frame_v;
+fn frame_box_accel_sq(m: ModelLanes, b: BogieLanes, frame_accel: array<real, 5>) -> real {
+    var f = frame_accel;
     var s = real(0.0);
     for (var j = 0u; j < 2u; j++) {
         let aj = wheelset_side(j) * b.a;
@@ -107,8 +107,8 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     let zero = real(0.0);
 
     var st: Vehicle;
-    var yq_f: array<array<real, 2>, 2>;
-    var sy_block = array<real, 2>(zero, zero);
+    var yq_f: array<array<real, 2>, WHEELSETS>;
+    var sy_block: array<real, WHEELSETS>;
     for (var j = 0u; j < WHEELSETS; j++) {
         for (var c = 0u; c < 5u; c++) {
             st.w[j].q[c] = state[(row_q(j) + c) * pad + i];
@@ -162,13 +162,13 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
             var outs = stepped.out;
             let lead = st.w[0];
             if VEHICLE_BOGIE {
-                let touching = flange_touching(outs[0]) | flange_touching(outs[1]);
-                let f = lmax(flange_force_max(outs[0]), flange_force_max(outs[1]));
-                let a2 = frame_box_accel_sq(ms, b, stepped.k1);
+                let touching = flange_touching(outs[0]) | flange_touching(outs[TRAILING]);
+                let f = lmax(flange_force_max(outs[0]), flange_force_max(outs[TRAILING]));
+                let a2 = frame_box_accel_sq(ms, b, stepped.k1_frame_v);
                 acc = accumulators_add_terms(acc, in_window, wear_sq(outs[0]), a2, touching, f, flange_wear_sq(outs[0]), lead.q[1]);
-                wear_trail = kahan_add(wear_trail.s, wear_trail.c, select(zero, wear_sq(outs[1]), in_window));
-                flange_wear_trail = kahan_add(flange_wear_trail.s, flange_wear_trail.c, select(zero, flange_wear_sq(outs[1]), in_window));
-                let trail = st.w[1];
+                wear_trail = kahan_add(wear_trail.s, wear_trail.c, select(zero, wear_sq(outs[TRAILING]), in_window));
+                flange_wear_trail = kahan_add(flange_wear_trail.s, flange_wear_trail.c, select(zero, flange_wear_sq(outs[TRAILING]), in_window));
+                let trail = st.w[TRAILING];
                 var pose = array<real, 6>(lead.q[1], lead.q[3], trail.q[1], trail.q[3], st.frame_q[0], st.frame_q[4]);
                 for (var k = 0u; k < 3u; k++) {
                     let y = pose[2u * k];

@@ -37,6 +37,30 @@ fn io_set_state(row: u32, i: u32, st: State) {
     }
 }
 
+// A vehicle in TWIN_VEHICLE_ROWS rows: the frame's q and v, then each wheelset's state.
+fn io_vehicle(row: u32, i: u32) -> Vehicle {
+    var v: Vehicle;
+    for (var c = 0u; c < 5u; c++) {
+        v.frame_q[c] = io_get(row + c, i);
+        v.frame_v[c] = io_get(row + 5u + c, i);
+    }
+    for (var j = 0u; j < WHEELSETS; j++) {
+        v.w[j] = io_state(row + 10u + TWIN_STATE_ROWS * j, i);
+    }
+    return v;
+}
+
+fn io_set_vehicle(row: u32, i: u32, veh: Vehicle) {
+    var v = veh;
+    for (var c = 0u; c < 5u; c++) {
+        io_set(row + c, i, v.frame_q[c]);
+        io_set(row + 5u + c, i, v.frame_v[c]);
+    }
+    for (var j = 0u; j < WHEELSETS; j++) {
+        io_set_state(row + 10u + TWIN_STATE_ROWS * j, i, v.w[j]);
+    }
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn twin_fastsim(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
     let i = lane_index(wid, lid);
@@ -76,15 +100,14 @@ fn twin_rhs(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_ind
     io_set(k + 14u, i, o.sum_y);
 }
 
-// One step from t = 0 at the lane's model speed, on its realisation (row
-// TWIN_RK4_OUT + TWIN_STATE_ROWS).
+// One step of the module's vehicle model from t = 0 at the lane's model speed, on its
+// realisation (row TWIN_RK4_OUT + TWIN_VEHICLE_ROWS).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn twin_rk4(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
     let i = lane_index(wid, lid);
     let m = from_raw(model_raw(i, params.padded));
-    let realisation = u32(io_get(TWIN_RK4_OUT + TWIN_STATE_ROWS, i));
-    var st: Vehicle;
-    st.w[0] = io_state(0u, i);
+    let realisation = u32(io_get(TWIN_RK4_OUT + TWIN_VEHICLE_ROWS, i));
+    let st = io_vehicle(0u, i);
     let step = rk4_step(m, bogie_lanes(m), st, consts[C_DT], consts[C_SIXTH], realisation, m.raw.speed, real(0.0), lid);
-    io_set_state(TWIN_RK4_OUT, i, step.next.w[0]);
+    io_set_vehicle(TWIN_RK4_OUT, i, step.next);
 }

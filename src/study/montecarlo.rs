@@ -238,6 +238,23 @@ pub fn convergence(values: &[f64]) -> Vec<RunningPoint> {
     stats::convergence(values, 200)
 }
 
+/// The `--compare` block of a Monte Carlo summary: design `a` (the study's) against `b`
+/// on the same realisations, Γw in N (differences a − b: positive where b wears less).
+pub fn compare_json(b: [f64; 3], p: &stats::Paired) -> Value {
+    json!({
+        "damping": b,
+        "pairs": p.n,
+        "wear_difference": {"mean": num(p.mean), "std": num(p.std), "se": num(p.se),
+            "ci95": [num(p.ci95[0]), num(p.ci95[1])]},
+        "compared_lower": p.b_lower,
+        "compared_lower_fraction": num(p.b_lower as f64 / p.n as f64),
+        "paired_t": num(p.t),
+        "p_two_sided": num(p.p_two_sided),
+        "test": "paired t-test on the Gamma_w differences (study design minus compared design) over the realisations where both ran",
+        "units": {"wear_difference": "N"},
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -314,21 +331,4 @@ mod tests {
             .to_string();
         assert!(e.contains("--realisations 0"), "{e}");
     }
-}
-
-/// The `--compare` block of a Monte Carlo summary: design `a` (the study's) against `b`
-/// on the same realisations, Γw in N (differences a − b: positive where b wears less).
-pub fn compare_json(b: [f64; 3], p: &stats::Paired) -> Value {
-    json!({
-        "damping": b,
-        "pairs": p.n,
-        "wear_difference": {"mean": num(p.mean), "std": num(p.std), "se": num(p.se),
-            "ci95": [num(p.ci95[0]), num(p.ci95[1])]},
-        "compared_lower": p.b_lower,
-        "compared_lower_fraction": num(p.b_lower as f64 / p.n as f64),
-        "paired_t": num(p.t),
-        "p_two_sided": num(p.p_two_sided),
-        "test": "paired t-test on the Gamma_w differences (study design minus compared design) over the realisations where both ran",
-        "units": {"wear_difference": "N"},
-    })
 }

@@ -158,6 +158,9 @@ pub fn student_t_two_sided_p(t: f64, df: f64) -> f64 {
 
 /// ln Γ(x), x > 0: Lanczos (g = 7, nine coefficients; ~1e-15 relative).
 fn ln_gamma(x: f64) -> f64 {
+    // The coefficients as published (Godfrey's g = 7 set), digits beyond f64 kept so that
+    // they can be checked against the source.
+    #[allow(clippy::excessive_precision)]
     const G: [f64; 9] = [
         0.999_999_999_999_809_93,
         676.520_368_121_885_1,

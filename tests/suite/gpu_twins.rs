@@ -18,6 +18,7 @@ use bogieopt::batch::gpu::{twin, GpuContext, Precision};
 use bogieopt::batch::{Backend, CpuKernel, Isa, RunBuffers};
 use bogieopt::contact::fastsim::{fastsim_outlined, CreepForces, Flexibility, Grid, TangentialProblem};
 use bogieopt::contact::kalker::kalker_coefficients;
+use bogieopt::dynamics::bogie::BogieState;
 use bogieopt::dynamics::{rhs_f32, rhs_f64, ModelLanes, ModelScalars, State, TrackSample};
 use bogieopt::layout::state as sf;
 use bogieopt::params::{Bound, Geometry, Params};
@@ -262,12 +263,11 @@ fn rhs_shader_matches_its_cpu_twins() {
     }
 }
 
-#[test]
-fn rk4_step_shader_matches_its_cpu_twin() {
-    let Some(ctx) = device() else { return };
-    // Candidates displaced 2–6 mm at t = 0 on ideal track (the track samples are then exact
-    // zeros on both sides: the shader samples the track in `real`, the CPU in f64).
-    let (mut cands, _) = models();
+/// One RK4 step of `cands` (each displaced 2–6 mm at t = 0 on ideal track: the track
+/// samples are then exact zeros on both sides, the shader sampling the track in `real`,
+/// the CPU in f64) on the f32 CPU twin (the scalar-f32 kernel's step loop) and on the
+/// device: every body's state after the step, CPU then GPU.
+fn one_rk4_step(ctx: &GpuContext, mut cands: Vec<Candidate>) -> (Vec<BogieState<f64>>, Vec<BogieState<f64>>) {
     for (k, c) in cands.iter_mut().enumerate() {
         let mut p = (*c.params).clone();
         p.integration.initial_lateral = 2e-3 + 4e-4 * k as f64;
@@ -279,21 +279,75 @@ fn rk4_step_shader_matches_its_cpu_twin() {
     for (c, mut buf) in bufs.chunks_mut(&batch).into_iter().enumerate() {
         (kernel.run)(&batch, c, &mut buf, 0, 1);
     }
-    let cpu: Vec<State<f64>> = (0..batch.len)
-        .map(|i| State {
-            q: std::array::from_fn(|c| bufs.get(sf::Q + c, i)),
-            v: std::array::from_fn(|c| bufs.get(sf::V + c, i)),
-            d: std::array::from_fn(|c| bufs.get(sf::DAMPER + c, i)),
+    let wheelset = |i: usize, [q, v, d]: [usize; 3]| State {
+        q: std::array::from_fn(|c| bufs.get(q + c, i)),
+        v: std::array::from_fn(|c| bufs.get(v + c, i)),
+        d: std::array::from_fn(|c| bufs.get(d + c, i)),
+    };
+    let cpu: Vec<BogieState<f64>> = (0..batch.len)
+        .map(|i| {
+            let mut b = BogieState::zero();
+            b.wheelsets[0] = wheelset(i, [sf::Q, sf::V, sf::DAMPER]);
+            if batch.bogie {
+                b.wheelsets[1] = wheelset(i, [sf::Q_TRAIL, sf::V_TRAIL, sf::DAMPER_TRAIL]);
+                b.frame_q = std::array::from_fn(|c| bufs.get(sf::FRAME_Q + c, i));
+                b.frame_v = std::array::from_fn(|c| bufs.get(sf::FRAME_V + c, i));
+            }
+            b
         })
         .collect();
-    let gpu = twin::rk4_step(&ctx, Precision::F32, &batch).unwrap();
-    let (a, b) = (state_rows(&cpu), state_rows(&gpu));
-    // Each state row against its scale over the set (a position's is mostly its start: one
-    // step moves it by about a thousandth, so an ulp of the result is the bound there).
-    for c in 0..15 {
+    (cpu, twin::rk4_step(ctx, Precision::F32, &batch).unwrap())
+}
+
+/// Each state row of a body against its scale over the set (a position's is mostly its
+/// start: one step moves it by about a thousandth, so an ulp of the result is the bound
+/// there).
+fn assert_rows_within_tol32(what: &str, a: &[Vec<f64>], b: &[Vec<f64>]) {
+    for c in 0..a.len() {
         let e = scaled_error(&a[c], &b[c]);
-        eprintln!("rk4 f32 state row {c}: {:.1} ulp of the largest", e / ULP32);
-        assert!(e < TOL32, "rk4 f32 state row {c}: {e:e} of the largest");
+        eprintln!("rk4 f32 {what} row {c}: {:.1} ulp of the largest", e / ULP32);
+        assert!(e < TOL32, "rk4 f32 {what} row {c}: {e:e} of the largest");
     }
+}
+
+#[test]
+fn rk4_step_shader_matches_its_cpu_twin() {
+    let Some(ctx) = device() else { return };
+    let (cands, _) = models();
+    let (cpu, gpu) = one_rk4_step(&ctx, cands);
+    let lead = |v: &[BogieState<f64>]| v.iter().map(|b| b.wheelsets[0]).collect::<Vec<_>>();
+    let (a, b) = (state_rows(&lead(&cpu)), state_rows(&lead(&gpu)));
+    assert_rows_within_tol32("wheelset", &a, &b);
     assert!(a[10..].iter().flatten().any(|x| *x != 0.0), "the Maxwell lanes' damper states moved");
+    assert!(gpu.iter().all(|v| v.frame_q.iter().chain(&v.frame_v).all(|x| *x == 0.0)), "no frame in this model");
+}
+
+/// The bogie (kernels/bogie.wgsl through rk4.wgsl's RK4 over the `Vehicle`): one step of
+/// the twins' candidates in the bogie model (flange friction on, the rubbing half on the
+/// flange, Maxwell bushes where the twins have them), every body's every state row within
+/// the f32 bound of its CPU twin.
+#[test]
+fn bogie_rk4_step_shader_matches_its_cpu_twin() {
+    let Some(ctx) = device() else { return };
+    let (cands, _) = models();
+    let cands: Vec<Candidate> = cands
+        .into_iter()
+        .map(|mut c| {
+            Arc::make_mut(&mut c.params).vehicle.model = bogieopt::params::Model::Bogie;
+            c
+        })
+        .collect();
+    let (cpu, gpu) = one_rk4_step(&ctx, cands);
+    for j in 0..2 {
+        let body = |v: &[BogieState<f64>]| v.iter().map(|b| b.wheelsets[j]).collect::<Vec<_>>();
+        let (a, b) = (state_rows(&body(&cpu)), state_rows(&body(&gpu)));
+        assert_rows_within_tol32(&format!("wheelset {j}"), &a, &b);
+        assert!(a[10..].iter().flatten().any(|x| *x != 0.0), "wheelset {j}: the Maxwell lanes' damper states moved");
+    }
+    let frame = |v: &[BogieState<f64>]| -> Vec<Vec<f64>> {
+        (0..10).map(|c| v.iter().map(|b| if c < 5 { b.frame_q[c] } else { b.frame_v[c - 5] }).collect()).collect()
+    };
+    let (a, b) = (frame(&cpu), frame(&gpu));
+    assert!(a[5..].iter().flatten().any(|x| *x != 0.0), "the frame moves in the step");
+    assert_rows_within_tol32("frame", &a, &b);
 }

@@ -6,13 +6,15 @@
 //! Inputs arrive in f64 and are rounded to the precision's `real` on upload, exactly as the
 //! CPU lanes round them on entry (`Lane::splat`); outputs come back as f64. The module is
 //! the step module's (same prelude, same kernel files, the constant-geometry variant and
-//! the one-invocation-per-candidate mapping) with `twin.wgsl` in place of `step.wgsl`.
+//! the one-invocation-per-candidate mapping, the wheelset model's or, for an RK4 step of
+//! a bogie batch, the bogie's) with `twin.wgsl` in place of `step.wgsl`.
 
 use super::context::{GpuContext, GpuError, Mapping, Precision};
 use super::layout::{track_buffers, StepParams};
 use super::runner::{compile, from_reals, read_buffer, real_bytes, reals};
 use super::shaders::{self, GeometryVariant, VehicleVariant, GEOMETRY_FILES, KERNEL_FILES, MAPPING_FILES};
 use crate::contact::fastsim::{CreepForces, Grid, TangentialProblem};
+use crate::dynamics::bogie::BogieState;
 use crate::dynamics::model::MODEL_FIELDS;
 use crate::dynamics::{ModelScalars, State, TrackSample};
 use crate::layout::Batch;
@@ -31,9 +33,12 @@ pub const STATE_ROWS: usize = 15;
 /// the outputs of [`RhsOut`] (15 rows).
 pub const RHS_STATE: usize = 6;
 pub const RHS_OUT: usize = RHS_STATE + STATE_ROWS;
-/// `io` rows of `twin_rk4`: the state in rows 0..15, the state one step later from row
+/// Rows of a vehicle (`Vehicle` of kernels/bogie.wgsl, a [`BogieState`]) in `io`: the
+/// frame's positions and rates (5 each), then each wheelset's [`STATE_ROWS`].
+pub const VEHICLE_ROWS: usize = 10 + 2 * STATE_ROWS;
+/// `io` rows of `twin_rk4`: the vehicle in rows 0..40, the vehicle one step later from row
 /// [`RK4_OUT`], the lane's realisation index (exact in either precision) after it.
-pub const RK4_OUT: usize = STATE_ROWS;
+pub const RK4_OUT: usize = VEHICLE_ROWS;
 
 /// What the right-hand side gives besides the derivative (per wheel, left then right).
 #[derive(Clone, Copy, Debug)]
@@ -47,13 +52,13 @@ pub struct RhsOut {
     pub sum_y: f64,
 }
 
-/// The twin module for `precision` and `grid`.
-pub fn module(precision: Precision, grid: &Grid) -> String {
-    let mut s = shaders::prelude(precision, Mapping::Lane, grid, GeometryVariant::Constant, VehicleVariant::Wheelset);
+/// The twin module for `precision`, `grid` and the vehicle model.
+pub fn module(precision: Precision, grid: &Grid, vehicle: VehicleVariant) -> String {
+    let mut s = shaders::prelude(precision, Mapping::Lane, grid, GeometryVariant::Constant, vehicle);
     s += &format!(
         "const TWIN_FASTSIM_OUT: u32 = {FASTSIM_OUT}u;\nconst TWIN_RHS_STATE: u32 = {RHS_STATE}u;\n\
          const TWIN_RHS_OUT: u32 = {RHS_OUT}u;\nconst TWIN_RK4_OUT: u32 = {RK4_OUT}u;\n\
-         const TWIN_STATE_ROWS: u32 = {STATE_ROWS}u;\n"
+         const TWIN_STATE_ROWS: u32 = {STATE_ROWS}u;\nconst TWIN_VEHICLE_ROWS: u32 = {VEHICLE_ROWS}u;\n"
     );
     let files = KERNEL_FILES.iter().chain([
         &GEOMETRY_FILES[GeometryVariant::Constant as usize],
@@ -93,13 +98,13 @@ fn model_soa(models: &[ModelScalars]) -> Vec<f64> {
     soa
 }
 
-/// Runs `entry` over `n` lanes with `io` (rows of the padded width, `rows` in all) and the
-/// optional model and track buffers; returns `io` after the run.
+/// Runs `entry` of the `vehicle` module over `n` lanes with `io` (rows of the padded width,
+/// `rows` in all) and the optional model and track buffers; returns `io` after the run.
 #[allow(clippy::too_many_arguments)]
 fn dispatch(
     ctx: &GpuContext,
     p: Precision,
-    grid: &Grid,
+    (grid, vehicle): (&Grid, VehicleVariant),
     entry: &str,
     n: usize,
     io: &[f64],
@@ -108,7 +113,7 @@ fn dispatch(
 ) -> Result<Vec<f64>, GpuError> {
     ctx.check_precision(p)?;
     let d = &ctx.device;
-    let pipe = compile(ctx, module(p, grid), entry, &format!("{entry} ({})", p.name()))?;
+    let pipe = compile(ctx, module(p, grid, vehicle), entry, &format!("{entry} ({})", p.name()))?;
     let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
     let init = |label: &str, contents: &[u8], usage| {
         d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
@@ -176,7 +181,7 @@ pub fn fastsim(
         let q = &probs[i];
         [q.a, q.b, q.normal, q.xi, q.eta, q.spin, q.mu, q.l1, q.l2, q.l3].get(r).copied().unwrap_or(0.0)
     });
-    let out = dispatch(ctx, p, grid, "twin_fastsim", n, &io, None, None)?;
+    let out = dispatch(ctx, p, (grid, VehicleVariant::Wheelset), "twin_fastsim", n, &io, None, None)?;
     let pad = padded(n);
     let at = |r: usize, i: usize| out[(FASTSIM_OUT + r) * pad + i];
     Ok((0..n).map(|i| CreepForces { fx: at(0, i), fy: at(1, i), mz: at(2, i) }).collect())
@@ -203,7 +208,7 @@ pub fn rhs(
             _ => 0.0,
         }
     });
-    let out = dispatch(ctx, p, grid, "twin_rhs", n, &io, Some(&model_soa(models)), None)?;
+    let out = dispatch(ctx, p, (grid, VehicleVariant::Wheelset), "twin_rhs", n, &io, Some(&model_soa(models)), None)?;
     let pad = padded(n);
     let at = |r: usize, i: usize| out[(RHS_OUT + STATE_ROWS + r) * pad + i];
     Ok((0..n)
@@ -223,20 +228,37 @@ pub fn rhs(
 }
 
 /// The first RK4 step (from t = 0, its initial state, dt) of every lane of `batch` on the
-/// device, in the batch's (sorted) lane order, each on its own realisation.
-pub fn rk4_step(ctx: &GpuContext, p: Precision, batch: &Batch) -> Result<Vec<State<f64>>, GpuError> {
+/// device, in the batch's (sorted) lane order, each on its own realisation, in the batch's
+/// vehicle model (the wheelset model's frame and trailing wheelset stay zero).
+pub fn rk4_step(ctx: &GpuContext, p: Precision, batch: &Batch) -> Result<Vec<BogieState<f64>>, GpuError> {
     let n = batch.len;
-    let io = rows_of(RK4_OUT + STATE_ROWS + 1, n, |r, i| match r {
-        0..=9 => batch.initial[r * batch.padded + i],
-        // A run starts its damper states at zero (`RunBuffers` holds only q, v initially).
-        10..=14 => 0.0,
-        r if r == RK4_OUT + STATE_ROWS => batch.track[i] as f64,
-        _ => 0.0,
+    // `Batch::initial`'s rows: the leading wheelset's q, v (0..10), the trailing one's
+    // (10..20), the frame's (20..30); a run starts its damper states at zero.
+    let io = rows_of(RK4_OUT + VEHICLE_ROWS + 1, n, |r, i| {
+        let initial = |k: usize| batch.initial[k * batch.padded + i];
+        match r {
+            0..10 => initial(20 + r),
+            10..20 => initial(r - 10),
+            25..35 => initial(r - 15),
+            r if r == RK4_OUT + VEHICLE_ROWS => batch.track[i] as f64,
+            _ => 0.0,
+        }
     });
     let model = rows_of(MODEL_FIELDS, n, |k, i| batch.model[k * batch.padded + i]);
     let (consts, table_rows) = track_buffers(&batch.tables, batch.dt);
     let track = Some((&consts[..], &batch.tables.nodes[..], &table_rows[..]));
-    let out = dispatch(ctx, p, &batch.grid, "twin_rk4", n, &io, Some(&model), track)?;
+    let vehicle = VehicleVariant::of(batch.bogie);
+    let out = dispatch(ctx, p, (&batch.grid, vehicle), "twin_rk4", n, &io, Some(&model), track)?;
     let pad = padded(n);
-    Ok((0..n).map(|i| state_at(&out, RK4_OUT, pad, i)).collect())
+    Ok((0..n)
+        .map(|i| {
+            let mut v = BogieState::zero();
+            for c in 0..5 {
+                v.frame_q[c] = out[(RK4_OUT + c) * pad + i];
+                v.frame_v[c] = out[(RK4_OUT + 5 + c) * pad + i];
+            }
+            v.wheelsets = [0, 1].map(|j| state_at(&out, RK4_OUT + 10 + STATE_ROWS * j, pad, i));
+            v
+        })
+        .collect())
 }
