@@ -40,6 +40,7 @@ __all__ = [
     "defaults",
     "OptimizeResult",
     "BATCH_OUTPUTS",
+    "BOGIE_OUTPUTS",
 ]
 
 __version__ = _native.version()
@@ -60,6 +61,25 @@ BATCH_OUTPUTS = (
     "max_y_over_q",
     "nadal_limit",
     "wear_flange",
+)
+
+#: The bogie's per-body outputs of ``evaluate`` (with ``model="bogie"``; ``batch``'s extra
+#: columns, with units there): each wheelset's (lead, trail) part of ``wear`` N, its
+#: flange's part N and its ``safety`` N; each body's largest |y| m and mean yaw rad over
+#: the window, relative to the track under it (a wheelset's mean angle of attack).
+BOGIE_OUTPUTS = (
+    "lead_wear",
+    "trail_wear",
+    "lead_wear_flange",
+    "trail_wear_flange",
+    "lead_safety",
+    "trail_safety",
+    "lead_max_y",
+    "trail_max_y",
+    "frame_max_y",
+    "lead_mean_yaw",
+    "trail_mean_yaw",
+    "frame_mean_yaw",
 )
 
 Config = Union[None, str, os.PathLike, Mapping[str, Any]]
@@ -305,7 +325,8 @@ def evaluate(
 
     Returns a dict of NumPy arrays in input order: the input columns and
     :data:`BATCH_OUTPUTS` (``wear`` N, ``comfort`` m/s^2, ``safety`` N, ``safety_limit``
-    N, ``status`` str, ``ok`` bool, ``max_lateral_displacement`` m, …); a failed lane has
+    N, ``status`` str, ``ok`` bool, ``max_lateral_displacement`` m, …), with
+    ``model="bogie"`` also :data:`BOGIE_OUTPUTS` (each body's numbers); a failed lane has
     NaN objectives and its reason in ``status``. A pandas DataFrame in gives a DataFrame out.
     """
     header, rows, index = _table(candidates)

@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 BATCH_OUTPUTS: tuple
+BOGIE_OUTPUTS: tuple
 
 Config = Union[None, str, os.PathLike, Mapping[str, Any]]
 Progress = Union[bool, Callable[[int, int], Any]]

@@ -12,6 +12,7 @@ use bogieopt::batch::{Backend, Progress};
 use bogieopt::cli::batch_cmd::parse_rows;
 use bogieopt::cli::run_options::{ExecOptions, RunOptions};
 use bogieopt::sim::Outcome;
+use bogieopt::study::record::{bogie_values, BOGIE_COLS};
 use clap::Parser;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
@@ -185,6 +186,13 @@ fn evaluate<'py>(
     d.set_item("max_y_over_q", f64_array(py, &outs, |o| o.max_y_over_q))?;
     d.set_item("nadal_limit", f64_array(py, &outs, |o| o.nadal_limit.unwrap_or(f64::NAN)))?;
     d.set_item("wear_flange", f64_array(py, &outs, |o| o.wear_flange))?;
+    // The bogie's per-body numbers (`batch`'s extra columns), by their Python names.
+    if outs.iter().any(|o| o.bogie.is_some()) {
+        let values: Vec<[f64; 12]> = outs.iter().map(bogie_values).collect();
+        for (k, (name, _)) in BOGIE_COLS.iter().enumerate() {
+            d.set_item(*name, PyArray1::from_vec(py, values.iter().map(|v| v[k]).collect::<Vec<f64>>()))?;
+        }
+    }
     d.set_item("backend", evaluator.describe())?;
     Ok(d)
 }

@@ -85,6 +85,25 @@ def test_evaluate_matches_batch_on_the_gpu(tmp_path):
         assert same_bits(got[k], [r[k] for r in ref]), k
 
 
+def test_evaluate_returns_the_bogies_bodies_as_batch_does(tmp_path):
+    # model="bogie": each body's numbers (BOGIE_OUTPUTS) bit for bit those of batch --json's
+    # wheelsets and frame; the wheelsets' parts of wear add up to it.
+    ref = batch_json(tmp_path, "simd", ["--model", "bogie"])
+    got = bogieopt.evaluate(CANDS, length=40, run_in=10, backend="simd", model="bogie")
+    assert set(bogieopt.BOGIE_OUTPUTS) <= set(got)
+    pick = {
+        "lead_wear": lambda r: r["wheelsets"][0]["wear"],
+        "trail_safety": lambda r: r["wheelsets"][1]["safety"],
+        "lead_mean_yaw": lambda r: r["wheelsets"][0]["yaw"]["mean"],
+        "frame_max_y": lambda r: r["frame"]["y"]["max"],
+    }
+    for k, f in pick.items():
+        assert same_bits(got[k], [f(r) for r in ref]), k
+    assert same_bits(got["lead_wear"] + got["trail_wear"], got["wear"])
+    wheelset = bogieopt.evaluate(CANDS, length=40, run_in=10, backend="simd")
+    assert "lead_wear" not in wheelset
+
+
 def test_evaluate_takes_a_list_of_dicts_and_dotted_parameters():
     rows = [dict(scenario="P1", cx=1e5, cy=1e3, cz=1e5, speed=30.0, seed=1, **{"contact.mu": mu}) for mu in (0.15, 0.3)]
     got = bogieopt.evaluate(rows, length=30, run_in=10)

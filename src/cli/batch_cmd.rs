@@ -6,7 +6,7 @@ use crate::batch::{Backend, Progress};
 use crate::params::Params;
 use crate::sim::{Candidate, Outcome};
 // The result columns, the same in `batch` output and the study files.
-use crate::study::record::OUT_COLS;
+use crate::study::record::{bogie_values, BOGIE_COLS, OUT_COLS};
 use clap::Args;
 use serde_json::json;
 use std::collections::HashMap;
@@ -202,10 +202,13 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
         .next()
         .ok_or_else(|| usage("input CSV is empty: it needs a header scenario,cx,cy,cz,speed,seed"))??;
     let mut parser = RowParser::new(hline, cols.clone(), base.clone())?;
-    let (mut total, mut rows) = (0u64, 0usize);
+    let (mut total, mut rows, mut bogie) = (0u64, 0usize, false);
     for r in records(&text).skip(1) {
         let (ln, fields) = r?;
-        total += parser.parse(ln, &fields)?.steps();
+        let c = parser.parse(ln, &fields)?;
+        total += c.steps();
+        // One vehicle model per run (a lockstep field): the first row's.
+        bogie |= rows == 0 && c.params.vehicle.model == crate::params::Model::Bogie;
         rows += 1;
     }
     if rows == 0 {
@@ -219,7 +222,8 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
     if a.json {
         write!(out, "{{\n  \"backend\": {},\n  \"results\": [\n", json!(backend.name()))?;
     } else {
-        out.write_all(csv_line(cols.iter().map(|c| c.as_str()).chain(OUT_COLS)).as_bytes())?;
+        let body_cols = BOGIE_COLS.iter().map(|c| c.1).take(if bogie { BOGIE_COLS.len() } else { 0 });
+        out.write_all(csv_line(cols.iter().map(|c| c.as_str()).chain(OUT_COLS).chain(body_cols)).as_bytes())?;
     }
     let bar = super::progress::bar(total, "steps");
     let mut parser = RowParser::new(hline, cols.clone(), base.clone())?;
@@ -244,9 +248,12 @@ pub fn run(a: BatchArgs) -> anyhow::Result<()> {
                 let indented: Vec<String> = pretty.lines().map(|l| format!("    {l}")).collect();
                 write!(out, "{}{}", if first { "" } else { ",\n" }, indented.join("\n"))?;
             } else {
+                let mut fields: Vec<String> = result_fields(o).into();
+                if bogie {
+                    fields.extend(bogie_values(o).iter().map(|v| v.to_string()));
+                }
                 out.write_all(
-                    csv_line(r.iter().map(|f| f.as_str()).chain(result_fields(o).iter().map(|f| f.as_str())))
-                        .as_bytes(),
+                    csv_line(r.iter().map(|f| f.as_str()).chain(fields.iter().map(|f| f.as_str()))).as_bytes(),
                 )?;
             }
             first = false;

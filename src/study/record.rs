@@ -37,6 +37,48 @@ pub const OUT_COLS: [&str; 12] = [
     "wear_flange_N",
 ];
 
+/// The bogie's own result columns, (Python name, `batch` CSV name): `batch` appends them to
+/// [`OUT_COLS`] when the model is the bogie, Python's `evaluate` returns them by the names
+/// without units. Each wheelset's (lead, trail) part of Γw, its flange's part and its Γs;
+/// each body's largest |y| and its mean yaw over the window, relative to the track under it
+/// (a wheelset's mean angle of attack).
+pub const BOGIE_COLS: [(&str, &str); 12] = [
+    ("lead_wear", "lead_wear_N"),
+    ("trail_wear", "trail_wear_N"),
+    ("lead_wear_flange", "lead_wear_flange_N"),
+    ("trail_wear_flange", "trail_wear_flange_N"),
+    ("lead_safety", "lead_safety_N"),
+    ("trail_safety", "trail_safety_N"),
+    ("lead_max_y", "lead_max_y_m"),
+    ("trail_max_y", "trail_max_y_m"),
+    ("frame_max_y", "frame_max_y_m"),
+    ("lead_mean_yaw", "lead_mean_yaw_rad"),
+    ("trail_mean_yaw", "trail_mean_yaw_rad"),
+    ("frame_mean_yaw", "frame_mean_yaw_rad"),
+];
+
+/// The values of [`BOGIE_COLS`] for one outcome: NaN throughout for a wheelset model's,
+/// NaN for the parts a failed run has not.
+pub fn bogie_values(o: &Outcome) -> [f64; 12] {
+    let Some(b) = o.bogie.as_deref() else { return [f64::NAN; 12] };
+    let [lead, trail] = &b.wheelsets;
+    let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    [
+        nan(lead.wear),
+        nan(trail.wear),
+        nan(lead.wear_flange),
+        nan(trail.wear_flange),
+        nan(lead.safety),
+        nan(trail.safety),
+        lead.y.max,
+        trail.y.max,
+        b.frame.y.max,
+        lead.yaw.mean,
+        trail.yaw.mean,
+        b.frame.yaw.mean,
+    ]
+}
+
 /// What a study file says about the study it belongs to.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Header {

@@ -101,6 +101,45 @@ fn bad_input_exits_2_naming_the_field() {
     }
 }
 
+/// `batch --model bogie` appends the bogie's per-body columns (`study::record::BOGIE_COLS`):
+/// the wheelsets' parts of Γw add up to `wear_N` bit for bit, the larger wheelset's Γs is
+/// `safety_N`, the larger wheelset's max |y| is `max_lateral_displacement_m`, and each
+/// row agrees with the same candidate's `--json` bodies; the wheelset model's CSV has
+/// none of these columns.
+#[test]
+fn batch_csv_of_the_bogie_carries_each_bodys_numbers() {
+    let d = tmpdir("batch-bogie");
+    let input = d.join("in.csv");
+    std::fs::write(&input, "scenario,cx,cy,cz,speed,seed\nP3,1e5,1e3,1e5,30,1\nP1,2e5,5e3,1e5,40,2\n").unwrap();
+    let run = |extra: &[&str]| {
+        let o = bogieopt(
+            &[&["batch", "--input", input.to_str().unwrap(), "--length", "20", "--run-in", "5"], extra].concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let csv = run(&["--model", "bogie"]);
+    let lines: Vec<&str> = csv.lines().collect();
+    let head: Vec<&str> = lines[0].split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}: {head:?}"));
+    let json: serde_json::Value = serde_json::from_str(&run(&["--model", "bogie", "--json"])).unwrap();
+    for (i, line) in lines[1..].iter().enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let x = |name: &str| f[col(name)].parse::<f64>().unwrap();
+        assert_eq!(x("lead_wear_N") + x("trail_wear_N"), x("wear_N"), "row {i}");
+        assert_eq!(x("lead_wear_flange_N") + x("trail_wear_flange_N"), x("wear_flange_N"), "row {i}");
+        assert_eq!(x("lead_safety_N").max(x("trail_safety_N")), x("safety_N"), "row {i}");
+        assert_eq!(x("lead_max_y_m").max(x("trail_max_y_m")), x("max_lateral_displacement_m"), "row {i}");
+        let r = &json["results"][i];
+        assert_eq!(x("trail_wear_N"), r["wheelsets"][1]["wear"].as_f64().unwrap(), "row {i}");
+        assert_eq!(x("lead_mean_yaw_rad"), r["wheelsets"][0]["yaw"]["mean"].as_f64().unwrap(), "row {i}");
+        assert_eq!(x("frame_max_y_m"), r["frame"]["y"]["max"].as_f64().unwrap(), "row {i}");
+        assert!(x("frame_max_y_m") > 0.0, "row {i}: the frame moves");
+    }
+    let wheelset = run(&[]);
+    assert!(!wheelset.lines().next().unwrap().contains("lead_wear_N"), "{wheelset}");
+}
+
 #[test]
 fn batch_keeps_input_order_reports_bad_rows_and_writes_atomically() {
     let d = tmpdir("batch");

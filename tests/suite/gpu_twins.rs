@@ -8,7 +8,9 @@
 //! same, that leaves differences of a few ulps of the quantities involved. The f32 bound is
 //! 16 f32 ulps (1.19e-7 each) of each quantity's largest value over the set. On lavapipe
 //! (llvmpipe, LLVM 15) FASTSIM and the right-hand side agree bit for bit (0 ulp) and one
-//! RK4 step within 0.1 ulp of the largest (measured 2026-12-17). At f64 the shader refines
+//! RK4 step within 0.1 ulp of the largest (measured 2026-12-17; 1.1 ulp in ẏ since the
+//! twins carry flange friction and Maxwell states, and the bogie's bodies within 0.6 ulp,
+//! measured 2026-12-24). At f64 the shader refines
 //! `rsqrt` and `cbrt` to f64 rounding while the CPU's `rsqrt_f64` is within 4e-11: measured
 //! up to 1.4e-11 of the largest force, bound 1e-10.
 #![cfg(feature = "gpu")]
