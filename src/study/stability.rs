@@ -143,10 +143,13 @@ pub struct Linearised {
     pub coordinates: &'static [&'static str],
 }
 
-/// A model evaluated alone: x = (q, q̇) ↦ ẋ on ideal track, with its central-difference
-/// steps, shape scales and coordinate names.
+/// The right-hand side of a model evaluated alone: x = (q, q̇) ↦ ẋ.
+type Rhs<'a> = Box<dyn Fn(&[f64]) -> Vec<f64> + 'a>;
+
+/// A model evaluated alone on ideal track ([`Rhs`]), with its central-difference steps,
+/// shape scales and coordinate names.
 struct System<'a> {
-    f: Box<dyn Fn(&[f64]) -> Vec<f64> + 'a>,
+    f: Rhs<'a>,
     steps: Vec<f64>,
     scale: Vec<f64>,
     coordinates: &'static [&'static str],
