@@ -136,6 +136,20 @@ impl MapSpec {
         self.sizes().iter().zip(d).fold(0u64, |j, (&n, &i)| j * n as u64 + i as u64)
     }
 
+    /// The input fields of point j in `batch`'s column order (scenario, cx, cy, cz, speed,
+    /// seed, then the vertical irregularity and the lateral amplitude), without the seed
+    /// for a comparison's group (`MapComparison`).
+    pub fn input_text(&self, j: u64, with_seed: bool) -> Vec<String> {
+        let d = self.digits(j);
+        let t = |k: usize| self.value_text(k, d[k]);
+        let mut v = vec![t(0), t(5), t(6), t(7), t(4)];
+        if with_seed {
+            v.push(t(3));
+        }
+        v.extend([t(1), t(2)]);
+        v
+    }
+
     /// The text of factor `k`'s value `i`, as a row writes it.
     pub fn value_text(&self, k: usize, i: usize) -> String {
         match k {
@@ -257,9 +271,7 @@ impl MapStudy {
 
     /// The input texts of point j, in [`COLUMNS`] order.
     pub fn input(&self, j: u64) -> Vec<String> {
-        let d = self.spec.digits(j);
-        let t = |k: usize| self.spec.value_text(k, d[k]);
-        vec![t(0), t(5), t(6), t(7), t(4), t(3), t(1), t(2)]
+        self.spec.input_text(j, true)
     }
 
     /// Evaluates the points of `shard` in blocks through `eval`; `sink` gets each row in
@@ -332,9 +344,7 @@ pub const GROUP_COLUMNS: [&str; 7] =
 impl MapComparison {
     /// The input texts of group g, in [`GROUP_COLUMNS`] order.
     pub fn input(&self, g: u64) -> Vec<String> {
-        let d = self.groups.digits(g);
-        let t = |k: usize| self.groups.value_text(k, d[k]);
-        vec![t(0), t(5), t(6), t(7), t(4), t(1), t(2)]
+        self.groups.input_text(g, false)
     }
 
     /// The table: CSV, one line per group.
