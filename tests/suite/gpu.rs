@@ -333,6 +333,54 @@ fn gpu_bogie_matches_the_reference() {
     }
 }
 
+/// What a GPU run hands back is what a CPU run does (`GpuRunner::run`'s `RunBuffers`):
+/// every state field of every lane at the end of the run, every body's final positions
+/// and rates included, within 1e-9 of the scalar kernel's at f64 (1e-3 of each row's
+/// largest value at f32), for the bogie batch (the Kahan compensations and the unfinished
+/// ΣY blocks aside).
+#[test]
+fn gpu_run_buffers_hold_every_field_of_the_cpus() {
+    use bogieopt::batch::build::{build_batch, TrackCache};
+    use bogieopt::batch::{CpuKernel, Isa, RunBuffers};
+    use bogieopt::layout::state as sf;
+    let Some(ctx) = common::gpu_context() else { return };
+    let cands = shortened(bogie_batch(Geometry::Conicity), 5.0, 10.0);
+    let mut cache = TrackCache::new(1 << 28);
+    let kernel = CpuKernel::new(Backend::Scalar, Isa::Baseline).unwrap();
+    let cpu_batch = build_batch(&cands, 1, &mut cache).unwrap();
+    let mut cpu = RunBuffers::new(&cpu_batch);
+    for (c, mut buf) in cpu.chunks_mut(&cpu_batch).into_iter().enumerate() {
+        (kernel.run)(&cpu_batch, c, &mut buf, 0, cpu_batch.n_end[c]);
+    }
+    let mut runner = gpu::GpuRunner::new(ctx.clone());
+    let gpu_batch = build_batch(&cands, runner.mapping.lanes_per_group(), &mut cache).unwrap();
+    assert_eq!(cpu_batch.order, gpu_batch.order, "the same lanes in the same order");
+    let mut precisions = vec![(Precision::F32, 1e-3)];
+    if ctx.has_f64 {
+        precisions.push((Precision::F64, 1e-9));
+    }
+    for (p, tol) in precisions {
+        let got = runner.run(&gpu_batch, p, None).unwrap();
+        for k in 0..sf::FIELDS {
+            // A Kahan sum's compensation is its rounding error: no two precisions share it.
+            // A ΣY block sum at the end is a block the run never completes, which the CPU
+            // keeps (its loop stops at the lane's end) and the device clears at the block's
+            // end (it steps on to the batch's longest lane): no record reads either.
+            let name = sf::NAMES[k];
+            if name.ends_with("_c") || name.contains("_c_") || name.starts_with("sy_block") {
+                continue;
+            }
+            let a: Vec<f64> = (0..cands.len()).map(|i| cpu.get(k, i)).collect();
+            let b: Vec<f64> = (0..cands.len()).map(|i| got.get(k, i)).collect();
+            let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            assert!(worst <= tol * scale, "{} state field {k} ({name}): {worst:e} of {scale:e}", p.name());
+        }
+        // The leading wheelset's final position is not its initial one (it moved).
+        assert!((0..cands.len()).any(|i| got.get(sf::Q + 1, i) != cpu_batch.initial[cpu_batch.padded + i]));
+    }
+}
+
 /// A speed ramp (the critical-speed runs) on the GPU: the same lanes as the mixed batch,
 /// each slowing at 1.5 m/s² after 10 m, within the tolerances of constant-speed lanes.
 #[test]

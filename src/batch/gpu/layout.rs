@@ -21,9 +21,10 @@ use crate::layout::{state as sf, Batch};
 pub const STATE_ROWS: usize = crate::layout::device_state_rows();
 /// The failing value's row, after the CPU state's fields.
 pub const S_FAIL_VALUE: usize = sf::FIELDS;
-/// Rows read back at the end: from the first objective sum through the fail value, one
-/// contiguous range, each row the CPU state row of the same index.
-pub const RESULT_ROWS: std::ops::Range<usize> = sf::WEAR_SQ..S_FAIL_VALUE + 1;
+/// Rows read back at the end: every CPU state field (every body's final state, the
+/// objective sums, the filters) through the fail value, one contiguous range, each row the
+/// CPU state row of the same index, so that the run's `RunBuffers` is the CPU backends'.
+pub const RESULT_ROWS: std::ops::Range<usize> = sf::Q..S_FAIL_VALUE + 1;
 
 /// Rows of the `status` buffer (u32).
 pub const T_FAIL_CODE: usize = 0;
