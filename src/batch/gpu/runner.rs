@@ -1,4 +1,4 @@
-//! The host side of the GPU backend: build the pipeline once per (precision, grid), upload
+//! The host side of the GPU backend: build the pipeline once per (precision, mapping, grid, geometry, model), upload
 //! a batch, dispatch K steps at a time, read back only the ΣY record blocks of each
 //! dispatch and, at the end, every state field (each body's final state, the objective
 //! sums) and the failure codes; finish every lane on the host with the CPU's own
