@@ -1,8 +1,8 @@
-//! The host side of the GPU backend: build the pipeline once per (precision, mapping, grid, geometry, model), upload
-//! a batch, dispatch K steps at a time, read back only the ΣY record blocks of each
-//! dispatch and, at the end, every state field (each body's final state, the objective
-//! sums) and the failure codes; finish every lane on the host with the CPU's own
-//! `sim::run::finish`.
+//! The host side of the GPU backend: build the pipeline once per (precision, mapping,
+//! grid, geometry, vehicle model), upload a batch, dispatch K steps at a time, read back
+//! only the ΣY record blocks of each dispatch and, at the end, every state field (each
+//! body's final state, the objective sums) and the failure codes; finish every lane on
+//! the host with the CPU's own `sim::run::finish`.
 
 use super::context::{GpuContext, GpuError, Mapping, Precision};
 use super::layout::{self, HostBuffers, StepParams};
