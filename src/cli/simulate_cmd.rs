@@ -28,6 +28,12 @@ pub struct SimulateArgs {
     /// Write the time series (every record_interval) to this CSV file.
     #[arg(long, value_name = "FILE.csv")]
     pub trace: Option<PathBuf>,
+    /// Write the run's trace as a chart (PNG and SVG) into this folder: the lateral
+    /// displacement (mm) and yaw (mrad) of every body and the wheels' wear numbers (N)
+    /// against the distance run (m), the flange clearance marked. Records the scalar
+    /// reference run, as --trace.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -53,12 +59,17 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     if let Some(path) = &a.trace {
         crate::io::check_writable(path, "--trace")?;
     }
+    if let Some(dir) = &a.plots {
+        crate::io::check_folder(dir, "--plots")?;
+    }
     let start = Instant::now();
     let mut rows: Vec<TraceRow> = Vec::new();
     let mut evaluator = a.exec.evaluator(crate::batch::Backend::Scalar)?;
-    let outcome = if a.trace.is_some() {
+    let traced = a.trace.is_some() || a.plots.is_some();
+    let outcome = if traced {
         if evaluator.backend() != crate::batch::Backend::Scalar {
-            return Err(usage("--trace records the scalar reference run: use it with --backend scalar"));
+            let flag = if a.trace.is_some() { "--trace" } else { "--plots" };
+            return Err(usage(format!("{flag} records the scalar reference run: use it with --backend scalar")));
         }
         let mut push = |r: &TraceRow| rows.push(*r);
         evaluator.trace(&c, Some(&mut push))?
@@ -66,8 +77,32 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         evaluator.evaluate(std::slice::from_ref(&c), None)?.remove(0)
     };
     let wall = start.elapsed().as_secs_f64();
+    let bogie = c.params.vehicle.model == crate::params::Model::Bogie;
     if let Some(path) = &a.trace {
-        write_atomic(path, trace_csv(&rows, c.params.vehicle.model == crate::params::Model::Bogie).as_bytes())?;
+        write_atomic(path, trace_csv(&rows, bogie).as_bytes())?;
+    }
+    if let Some(dir) = &a.plots {
+        // The clearance to the flange (m): the flange spring's gap, or the profiles' own.
+        let gap = match c.params.contact.geometry {
+            crate::params::Geometry::Profile => crate::sim::setup::flange_clearance(&c.params).ok(),
+            _ => (c.params.flange.stiffness > 0.0).then_some(c.params.flange.gap),
+        };
+        let title = format!(
+            "{} at {} m/s, dampers {:.3e} / {:.3e} / {:.3e} N s/m, {}, {:?} geometry, seed {}: {}",
+            c.scenario.name,
+            c.speed,
+            c.dampers[0],
+            c.dampers[1],
+            c.dampers[2],
+            if bogie { "bogie" } else { "wheelset" },
+            c.params.contact.geometry,
+            c.seed,
+            outcome.status.label()
+        );
+        let t = &c.params.track;
+        let window = (t.run_in, t.run_in + t.length);
+        let chart = crate::report::study_plots::trace(&rows, bogie, gap, window, &title);
+        super::study_io::write_chart(dir, "trace", chart)?;
     }
     if a.json {
         crate::outln!("{}", serde_json::to_string_pretty(&outcome_json(&c, &outcome, wall))?);

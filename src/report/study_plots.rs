@@ -707,3 +707,138 @@ mod tests {
         assert!(svg.contains("linear critical speed 35.00 m/s"));
     }
 }
+
+/// One run's trace (`simulate --plots`): the lateral displacement, the yaw and the wear
+/// numbers against the distance run, each body a line (the bogie: leading and trailing
+/// wheelset, frame), the flange clearance `gap` (m, None without one) marked on the first,
+/// the evaluated window `window` (m of distance run) on every panel.
+struct TraceChart<'a> {
+    rows: &'a [crate::sim::TraceRow],
+    bogie: bool,
+    gap: Option<f64>,
+    window: (f64, f64),
+    title: &'a str,
+}
+
+/// A line of one panel: its label, colour and (s, value) points.
+type TraceLine = (&'static str, RGBColor, Vec<(f64, f64)>);
+
+impl TraceChart<'_> {
+    /// The three panels: (y axis description, lines).
+    fn panels(&self) -> [(&'static str, Vec<TraceLine>); 3] {
+        let r = self.rows;
+        let pick = |f: &dyn Fn(&crate::sim::TraceRow) -> f64| r.iter().map(|row| (row.s, f(row))).collect::<Vec<_>>();
+        let lead = if self.bogie { "leading wheelset" } else { "wheelset" };
+        let mut y: Vec<TraceLine> = vec![(lead, TAB10[0], pick(&|w| w.state.q[1] * 1e3))];
+        let mut yaw: Vec<TraceLine> = vec![(lead, TAB10[0], pick(&|w| w.state.q[3] * 1e3))];
+        let mut wear: Vec<TraceLine> = vec![
+            ("left wheel", TAB10[0], pick(&|w| w.out.wear[0])),
+            ("right wheel", TAB10[1], pick(&|w| w.out.wear[1])),
+        ];
+        if self.bogie {
+            y.push(("trailing wheelset", TAB10[3], pick(&|w| w.trailing.q[1] * 1e3)));
+            y.push(("frame", TAB10[7], pick(&|w| w.frame[0] * 1e3)));
+            yaw.push(("trailing wheelset", TAB10[3], pick(&|w| w.trailing.q[3] * 1e3)));
+            yaw.push(("frame", TAB10[7], pick(&|w| w.frame[4] * 1e3)));
+            wear[0].0 = "leading, left";
+            wear[1].0 = "leading, right";
+            wear.push(("trailing, left", TAB10[3], pick(&|w| w.trailing_out.wear[0])));
+            wear.push(("trailing, right", TAB10[4], pick(&|w| w.trailing_out.wear[1])));
+        }
+        [("lateral displacement y (mm)", y), ("yaw ψ, relative to the track (mrad)", yaw), ("wear number Tγ (N)", wear)]
+    }
+}
+
+impl Chart for TraceChart<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 900)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let (title_area, body) = root.split_vertically(40);
+        title_area.draw(&Text::new(self.title.to_string(), (20, 12), (FONT, 17.0).into_font())).map_err(pe)?;
+        let (s0, s1) = range(self.rows.iter().map(|r| r.s), false).unwrap_or((0.0, 1.0));
+        for (k, (area, (desc, lines))) in body.split_evenly((3, 1)).iter().zip(self.panels()).enumerate() {
+            let mut values: Vec<f64> = lines.iter().flat_map(|l| l.2.iter().map(|p| p.1)).collect();
+            if k == 0 {
+                if let Some(g) = self.gap {
+                    values.extend([-g * 1e3, g * 1e3]);
+                }
+            }
+            let (lo, hi) = range(values.into_iter(), k == 2).unwrap_or((0.0, 1.0));
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .x_label_area_size(if k == 2 { 40 } else { 20 })
+                .y_label_area_size(70)
+                .build_cartesian_2d(s0..s1, lo..hi)
+                .map_err(pe)?;
+            chart
+                .configure_mesh()
+                .x_desc(if k == 2 { "distance run s (m)" } else { "" })
+                .y_desc(desc)
+                .x_label_formatter(&|v| fmt_num(*v))
+                .y_label_formatter(&|v| fmt_num(*v))
+                .label_style((FONT, 12.0))
+                .axis_desc_style((FONT, 13.0))
+                .light_line_style(WHITE)
+                .bold_line_style(RGBColor(230, 230, 230))
+                .draw()
+                .map_err(pe)?;
+            // The evaluated window: the objectives' integrals run between these.
+            let (w0, w1) = self.window;
+            let edge = TAB10[2].mix(0.7).stroke_width(1);
+            for (i, x) in [w0, w1].into_iter().enumerate().filter(|(_, x)| *x >= s0 && *x <= s1) {
+                let series = chart.draw_series(LineSeries::new([(x, lo), (x, hi)], edge)).map_err(pe)?;
+                if i == 0 && k == 0 {
+                    series
+                        .label("evaluated window")
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], edge));
+                }
+            }
+            if k == 0 {
+                if let Some(g) = self.gap {
+                    for (i, side) in [1.0, -1.0].into_iter().enumerate() {
+                        let series = chart
+                            .draw_series(LineSeries::new(
+                                [(s0, side * g * 1e3), (s1, side * g * 1e3)],
+                                TAB10[7].mix(0.6).stroke_width(1),
+                            ))
+                            .map_err(pe)?;
+                        if i == 0 {
+                            series.label("flange clearance").legend(|(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 18, y)], TAB10[7].mix(0.6).stroke_width(1))
+                            });
+                        }
+                    }
+                }
+            }
+            for (label, colour, points) in lines {
+                chart
+                    .draw_series(LineSeries::new(points, colour.stroke_width(1)))
+                    .map_err(pe)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .label_font((FONT, 11.0))
+                .draw()
+                .map_err(pe)?;
+        }
+        Ok(())
+    }
+}
+
+/// One run's trace: y, ψ (relative to the track under each body) and the wheels' wear
+/// numbers against the distance run, every body of the model, the flange clearance `gap`
+/// (m) marked where the geometry has one and the evaluated `window` (m): (PNG, SVG).
+pub fn trace(
+    rows: &[crate::sim::TraceRow],
+    bogie: bool,
+    gap: Option<f64>,
+    window: (f64, f64),
+    title: &str,
+) -> Result<(Vec<u8>, String)> {
+    render(&TraceChart { rows, bogie, gap, window, title })
+}

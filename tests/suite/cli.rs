@@ -101,6 +101,50 @@ fn bad_input_exits_2_naming_the_field() {
     }
 }
 
+/// `simulate --plots DIR`: the trace chart as PNG and SVG, every body of the model named
+/// in it (the bogie: both wheelsets and the frame) with the flange clearance and the
+/// evaluated window; only with the scalar reference (it records the trace), and not into
+/// a file (exit 2 before any work, naming the flag).
+#[test]
+fn simulate_plots_the_trace_of_every_body() {
+    let d = tmpdir("simulate-plots");
+    for (model, bodies) in
+        [("wheelset", vec!["wheelset"]), ("bogie", vec!["leading wheelset", "trailing wheelset", "frame"])]
+    {
+        let dir = d.join(model);
+        let o = bogieopt(&[
+            "simulate",
+            "--scenario",
+            "P3",
+            "--model",
+            model,
+            "--length",
+            "20",
+            "--run-in",
+            "5",
+            "--plots",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let png = std::fs::read(dir.join("trace.png")).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "a PNG");
+        let svg = std::fs::read_to_string(dir.join("trace.svg")).unwrap();
+        for label in bodies.iter().chain(&["flange clearance", "evaluated window", "wear number"]) {
+            assert!(svg.contains(label), "{model}: no {label} in the chart");
+        }
+        assert_eq!(svg.contains("trailing wheelset"), model == "bogie");
+    }
+    let o = bogieopt(&["simulate", "--backend", "simd", "--plots", d.join("x").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--plots") && stderr(&o).contains("scalar"), "{}", stderr(&o));
+    let file = d.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let o = bogieopt(&["simulate", "--plots", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--plots"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x", "the file is left alone");
+}
+
 /// `batch --model bogie` appends the bogie's per-body columns (`study::record::BOGIE_COLS`):
 /// the wheelsets' parts of Γw add up to `wear_N` bit for bit, the larger wheelset's Γs is
 /// `safety_N`, the larger wheelset's max |y| is `max_lateral_displacement_m`, and each
