@@ -640,74 +640,6 @@ impl Chart for StabilityChart<'_> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::study::map::{Line, Panel};
-
-    #[test]
-    fn charts_render_to_png_and_svg() {
-        let f = Figure2 {
-            y_desc: "wear Γw (N)".into(),
-            x_name: "cy".into(),
-            x_labels: vec!["d1".into(), "d2".into()],
-            panels: vec![Panel {
-                title: "low".into(),
-                lines: vec![Line { label: "20 m/s".into(), y: vec![1.0, f64::NAN] }],
-            }],
-        };
-        let (png, svg) = figure2(&f, "t").unwrap();
-        assert_eq!(&png[1..4], b"PNG");
-        assert!(svg.starts_with("<svg") && svg.contains("20 m/s"));
-        let h = HeatMap {
-            z_name: "Γw".into(),
-            x_name: "cx".into(),
-            y_name: "cy".into(),
-            x_labels: vec!["a".into(), "b".into()],
-            y_labels: vec!["c".into()],
-            z: vec![vec![2.0, 1.0]],
-        };
-        let (_, svg) = heatmap(&h, "h").unwrap();
-        assert!(svg.contains("min Γw = 1 N"), "the optimum is marked");
-        let v: Vec<f64> = (0..100).map(f64::from).collect();
-        let (png, _) = histograms(&[HistPanel {
-            values: &v,
-            title: "x".into(),
-            x_desc: "N".into(),
-            marks: vec![("mean".into(), 49.5)],
-        }])
-        .unwrap();
-        assert_eq!(&png[1..4], b"PNG");
-        let c = crate::study::stats::convergence(&v, 20);
-        let (_, svg) = convergence(&c, "c", "Γw (N)").unwrap();
-        assert!(svg.contains("running mean"));
-        // The hunting chart's axis says what its points are: the grid's settled speeds or
-        // the ramp's blocks.
-        use crate::study::critical::{Critical, SpeedPoint};
-        let pt = |speed: f64, y: f64| SpeedPoint {
-            speed,
-            max_lateral: y,
-            flange_contact_fraction: 0.0,
-            hunting: y > 5e-4,
-            status: "ok".into(),
-            amplitude: None,
-            frequency_hz: None,
-        };
-        let mut r = Critical {
-            critical_speed: Some(30.0),
-            stable_below: Some(29.0),
-            points: vec![pt(20.0, 1e-4), pt(40.0, 2e-3)],
-            ramp_readings: Vec::new(),
-        };
-        let (_, svg) = critical_speed(&r, 5e-4, None, None, "g").unwrap();
-        assert!(svg.contains("after settling") && svg.contains("critical speed 30.00 m/s"));
-        r.ramp_readings = vec![(0.5, Some(30.0))];
-        let (_, svg) = critical_speed(&r, 5e-4, Some(50.0), Some(35.0), "r").unwrap();
-        assert!(svg.contains("per 50 m of the slowest ramp") && !svg.contains("after settling"));
-        assert!(svg.contains("linear critical speed 35.00 m/s"));
-    }
-}
-
 /// One run's trace (`simulate --plots`): the lateral displacement, the yaw and the wear
 /// numbers against the distance run, each body a line (the bogie: leading and trailing
 /// wheelset, frame), the flange clearance `gap` (m, None without one) marked on the first,
@@ -841,4 +773,72 @@ pub fn trace(
     title: &str,
 ) -> Result<(Vec<u8>, String)> {
     render(&TraceChart { rows, bogie, gap, window, title })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::map::{Line, Panel};
+
+    #[test]
+    fn charts_render_to_png_and_svg() {
+        let f = Figure2 {
+            y_desc: "wear Γw (N)".into(),
+            x_name: "cy".into(),
+            x_labels: vec!["d1".into(), "d2".into()],
+            panels: vec![Panel {
+                title: "low".into(),
+                lines: vec![Line { label: "20 m/s".into(), y: vec![1.0, f64::NAN] }],
+            }],
+        };
+        let (png, svg) = figure2(&f, "t").unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        assert!(svg.starts_with("<svg") && svg.contains("20 m/s"));
+        let h = HeatMap {
+            z_name: "Γw".into(),
+            x_name: "cx".into(),
+            y_name: "cy".into(),
+            x_labels: vec!["a".into(), "b".into()],
+            y_labels: vec!["c".into()],
+            z: vec![vec![2.0, 1.0]],
+        };
+        let (_, svg) = heatmap(&h, "h").unwrap();
+        assert!(svg.contains("min Γw = 1 N"), "the optimum is marked");
+        let v: Vec<f64> = (0..100).map(f64::from).collect();
+        let (png, _) = histograms(&[HistPanel {
+            values: &v,
+            title: "x".into(),
+            x_desc: "N".into(),
+            marks: vec![("mean".into(), 49.5)],
+        }])
+        .unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let c = crate::study::stats::convergence(&v, 20);
+        let (_, svg) = convergence(&c, "c", "Γw (N)").unwrap();
+        assert!(svg.contains("running mean"));
+        // The hunting chart's axis says what its points are: the grid's settled speeds or
+        // the ramp's blocks.
+        use crate::study::critical::{Critical, SpeedPoint};
+        let pt = |speed: f64, y: f64| SpeedPoint {
+            speed,
+            max_lateral: y,
+            flange_contact_fraction: 0.0,
+            hunting: y > 5e-4,
+            status: "ok".into(),
+            amplitude: None,
+            frequency_hz: None,
+        };
+        let mut r = Critical {
+            critical_speed: Some(30.0),
+            stable_below: Some(29.0),
+            points: vec![pt(20.0, 1e-4), pt(40.0, 2e-3)],
+            ramp_readings: Vec::new(),
+        };
+        let (_, svg) = critical_speed(&r, 5e-4, None, None, "g").unwrap();
+        assert!(svg.contains("after settling") && svg.contains("critical speed 30.00 m/s"));
+        r.ramp_readings = vec![(0.5, Some(30.0))];
+        let (_, svg) = critical_speed(&r, 5e-4, Some(50.0), Some(35.0), "r").unwrap();
+        assert!(svg.contains("per 50 m of the slowest ramp") && !svg.contains("after settling"));
+        assert!(svg.contains("linear critical speed 35.00 m/s"));
+    }
 }
