@@ -439,9 +439,11 @@ fn a_candidate_gives_the_same_bits_whatever_its_batch_and_dispatch_size() {
 #[test]
 fn strip_parallel_mapping_gives_the_one_invocation_numbers() {
     // The workgroup mapping adds the same strip forces in the same order, so on one device
-    // it reproduces the one-invocation mapping bit for bit, in either vehicle model.
+    // it reproduces the one-invocation mapping bit for bit, in either vehicle model, and
+    // in the bogie's profile geometry (four contacts per wheelset, the flange's included).
     let Some(mut ev) = gpu_evaluator(Precision::F32) else { return };
-    for cands in both_models() {
+    let profile = shortened(bogie_batch(Geometry::Profile), 5.0, 15.0);
+    for cands in both_models().into_iter().chain([profile]) {
         let cands: Vec<Candidate> = cands.into_iter().take(6).collect();
         ev.gpu_runner().unwrap().mapping = Mapping::Lane;
         let lane = ev.evaluate(&cands, None).unwrap();
