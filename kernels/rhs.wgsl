@@ -57,24 +57,6 @@ fn axpy(st: State, h: real, d: State) -> State {
     return r;
 }
 
-// State::finite, returning FAIL_OK when every component is finite, else the FailCode of
-// the first non-finite coordinate (x, y, z, ψ, φ; position or rate), as `failure_reason` names it.
-fn first_non_finite(st: State) -> u32 {
-    var s = st;
-    for (var i = 0u; i < 5u; i++) {
-        if !is_finite(s.q[i]) || !is_finite(s.v[i]) {
-            return FAIL_NONFINITE_X + i;
-        }
-    }
-    // A damper state alone non-finite: the CPU's code for it is the first coordinate's.
-    for (var i = 0u; i < 5u; i++) {
-        if !is_finite(s.d[i]) {
-            return FAIL_NONFINITE_X;
-        }
-    }
-    return FAIL_OK;
-}
-
 // `flange_friction` of src/dynamics/rhs.rs: the friction of a flange pressed with `push`
 // (N) sliding with the creepages `xi` (longitudinal, at the flange radius) and `zeta`
 // (vertical): Kalker's linear force of the tread's ellipse scaled to the flange load,

@@ -36,6 +36,7 @@ fn vehicle_rhs(m: ModelLanes, b: BogieLanes, st_in: Vehicle, realisation: u32, s
 }
 
 // `BogieState::axpy_bodies`: st + h · d over the bodies the model has (the rest copied).
+// It also serves as the CPU's `add_scaled` (sum += w · d: the same sums, bit for bit).
 fn axpy_bodies(st: Vehicle, h: real, d: Vehicle) -> Vehicle {
     var r = st;
     r.w[0] = axpy(st.w[0], h, d.w[0]);
@@ -49,31 +50,6 @@ fn axpy_bodies(st: Vehicle, h: real, d: Vehicle) -> Vehicle {
         }
     }
     return r;
-}
-
-// `BogieState::add_scaled`: sum += w · d over the bodies the model has.
-// One wheelset's part of `add_scaled`: sum + w · d.
-fn add_scaled_state(sum: State, w: real, d_in: State) -> State {
-    var r = sum;
-    var d = d_in;
-    for (var i = 0u; i < 5u; i++) {
-        r.q[i] += w * d.q[i];
-        r.v[i] += w * d.v[i];
-        r.d[i] += w * d.d[i];
-    }
-    return r;
-}
-
-fn add_scaled(sum: ptr<function, Vehicle>, w: real, d_in: Vehicle) {
-    var d = d_in;
-    (*sum).w[0] = add_scaled_state((*sum).w[0], w, d.w[0]);
-    if VEHICLE_BOGIE {
-        (*sum).w[TRAILING] = add_scaled_state((*sum).w[TRAILING], w, d.w[TRAILING]);
-        for (var i = 0u; i < 5u; i++) {
-            (*sum).frame_q[i] += w * d.frame_q[i];
-            (*sum).frame_v[i] += w * d.frame_v[i];
-        }
-    }
 }
 
 struct Step {
@@ -104,7 +80,7 @@ fn rk4_step(m: ModelLanes, b: BogieLanes, st: Vehicle, dt: real, sixth: real, re
             sum = k;
             k1_frame_v = k.frame_v;
         } else {
-            add_scaled(&sum, select(real(2.0), real(1.0), s == 3u), k);
+            sum = axpy_bodies(sum, select(real(2.0), real(1.0), s == 3u), k);
         }
         k_prev = k;
     }

@@ -24,22 +24,10 @@
 @group(0) @binding(7) var<storage, read_write> status: array<u32>;
 @group(0) @binding(8) var<storage, read_write> record: array<real>;
 
-// The state rows of wheelset j's positions, rates, Maxwell states, Y/Q filters and ΣY block
-// (`WHEELSET_Q` … of src/sim/run.rs).
-fn row_q(j: u32) -> u32 {
-    return select(S_Q_TRAIL, S_Q, j == 0u);
-}
-fn row_v(j: u32) -> u32 {
-    return select(S_V_TRAIL, S_V, j == 0u);
-}
-fn row_damper(j: u32) -> u32 {
-    return select(S_DAMPER_TRAIL, S_DAMPER, j == 0u);
-}
-fn row_yq_f(j: u32) -> u32 {
-    return select(S_YQ_F_TRAIL, S_YQ_F, j == 0u);
-}
-fn row_sy(j: u32) -> u32 {
-    return select(S_SY_BLOCK_TRAIL, S_SY_BLOCK, j == 0u);
+// The state row of wheelset j's field group whose leading (or only) wheelset's row is
+// `lead` and trailing one's `trail` (`WHEELSET_Q` … of src/sim/run.rs).
+fn wheelset_row(j: u32, lead: u32, trail: u32) -> u32 {
+    return select(trail, lead, j == 0u);
 }
 
 // `frame_box_accel_sq` of src/sim/run.rs: the bogie's Γc integrand, the mean over the four
@@ -111,13 +99,13 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     var sy_block: array<real, WHEELSETS>;
     for (var j = 0u; j < WHEELSETS; j++) {
         for (var c = 0u; c < 5u; c++) {
-            st.w[j].q[c] = state[(row_q(j) + c) * pad + i];
-            st.w[j].v[c] = state[(row_v(j) + c) * pad + i];
-            st.w[j].d[c] = state[(row_damper(j) + c) * pad + i];
+            st.w[j].q[c] = state[(wheelset_row(j, S_Q, S_Q_TRAIL) + c) * pad + i];
+            st.w[j].v[c] = state[(wheelset_row(j, S_V, S_V_TRAIL) + c) * pad + i];
+            st.w[j].d[c] = state[(wheelset_row(j, S_DAMPER, S_DAMPER_TRAIL) + c) * pad + i];
         }
-        yq_f[j][0] = state[row_yq_f(j) * pad + i];
-        yq_f[j][1] = state[(row_yq_f(j) + 1u) * pad + i];
-        sy_block[j] = state[row_sy(j) * pad + i];
+        yq_f[j][0] = state[wheelset_row(j, S_YQ_F, S_YQ_F_TRAIL) * pad + i];
+        yq_f[j][1] = state[(wheelset_row(j, S_YQ_F, S_YQ_F_TRAIL) + 1u) * pad + i];
+        sy_block[j] = state[wheelset_row(j, S_SY_BLOCK, S_SY_BLOCK_TRAIL) * pad + i];
     }
     var acc = Accumulators(
         state[S_WEAR_SQ * pad + i],
@@ -246,13 +234,13 @@ fn run_steps(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_in
     }
     for (var j = 0u; j < WHEELSETS; j++) {
         for (var c = 0u; c < 5u; c++) {
-            state[(row_q(j) + c) * pad + i] = st.w[j].q[c];
-            state[(row_v(j) + c) * pad + i] = st.w[j].v[c];
-            state[(row_damper(j) + c) * pad + i] = st.w[j].d[c];
+            state[(wheelset_row(j, S_Q, S_Q_TRAIL) + c) * pad + i] = st.w[j].q[c];
+            state[(wheelset_row(j, S_V, S_V_TRAIL) + c) * pad + i] = st.w[j].v[c];
+            state[(wheelset_row(j, S_DAMPER, S_DAMPER_TRAIL) + c) * pad + i] = st.w[j].d[c];
         }
-        state[row_yq_f(j) * pad + i] = yq_f[j][0];
-        state[(row_yq_f(j) + 1u) * pad + i] = yq_f[j][1];
-        state[row_sy(j) * pad + i] = sy_block[j];
+        state[wheelset_row(j, S_YQ_F, S_YQ_F_TRAIL) * pad + i] = yq_f[j][0];
+        state[(wheelset_row(j, S_YQ_F, S_YQ_F_TRAIL) + 1u) * pad + i] = yq_f[j][1];
+        state[wheelset_row(j, S_SY_BLOCK, S_SY_BLOCK_TRAIL) * pad + i] = sy_block[j];
     }
     state[S_WEAR_SQ * pad + i] = acc.wear_sq;
     state[S_ACCEL_SQ * pad + i] = acc.accel_sq;

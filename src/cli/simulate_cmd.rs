@@ -82,11 +82,11 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         write_atomic(path, trace_csv(&rows, bogie).as_bytes())?;
     }
     if let Some(dir) = &a.plots {
-        // The clearance to the flange (m): the flange spring's gap, or the profiles' own.
-        let gap = match c.params.contact.geometry {
-            crate::params::Geometry::Profile => crate::sim::setup::flange_clearance(&c.params).ok(),
-            _ => (c.params.flange.stiffness > 0.0).then_some(c.params.flange.gap),
-        };
+        // The clearance to the flange (m), where there is a flange (the profiles' own, or
+        // the flange spring's gap unless it has no stiffness).
+        let p = &c.params;
+        let flanged = p.contact.geometry == crate::params::Geometry::Profile || p.flange.stiffness > 0.0;
+        let gap = if flanged { crate::sim::setup::flange_clearance(p).ok() } else { None };
         let title = format!(
             "{} at {} m/s, dampers {:.3e} / {:.3e} / {:.3e} N s/m, {}, {:?} geometry, seed {}: {}",
             c.scenario.name,
